@@ -1,0 +1,1 @@
+"""Offline analysis: modal summary (and, in later issues, trim, linearisation, stability)."""

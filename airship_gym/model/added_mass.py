@@ -1,0 +1,312 @@
+"""Added-mass matrices of Table 1 and the total added-mass matrix M_AT(q) of Eq. (17).
+
+### Method
+Every entry of Table 1 is ``M_ab,ij = -rho int_S Phi_ai dPhi_bj/dn dS``: the potential of one
+unit normal-velocity field on the hull, weighted by another. The fields are
+
+* the six rigid motions, dPhi_r/dn = n and (r x n)  (rotation about the c.v.);
+* each shape function, dPhi_qi/dn = Psi_i^T n  (the corrected boundary condition of Sec.
+  III.A.1, see paper-notes.md: the paper prints Psi'_i there);
+* each slope field, dPhi_si/dn = -Psi'_i^T n  (Psi' = dPsi/dx, the term -u0 q_i Psi'_i of Eq. 11).
+
+All 6 + 4N fields are solved together, on one mesh, by the boundary-element solver capytaine
+(linear potential flow, Rankine source distribution) with no free surface
+(``free_surface=inf``, ``water_depth=inf``) and zero frequency: the unbounded-fluid problem of
+Sec. III.A. Capytaine returns the generalised added-mass matrix
+``A_ij = rho int_S Phi_j (dof_i . n) dS``, which for this Neumann problem is symmetric and equals
+the Table 1 definition; the blocks are read off it. The paper used the analytic solution for an
+ellipsoid of revolution; the BEM solves the actual hull profile (and the ellipsoid as a check
+against Lamb's k-factors, ``tests/model/test_added_mass.py``). Fins are not in the potential-flow
+model, as in the paper.
+
+Mesh: rings at stations eps = L (1 - cos t)/2 (clustered at the nose and tail, where the
+profile curves fastest), ``n_theta`` panels round each ring. Constant-panel BEM converges at
+first order in the panel size h (``scripts/convergence.py``: +4.6 % at 960 panels, +2.5 % at
+3840 on the test spheroid), so by default the result is Richardson-extrapolated from the mesh
+and the mesh with half the rings and panels per ring, ``A = 2 A_h - A_2h``, which brings the
+spheroid's matrices to within about 0.5 % of the analytic solution.
+
+### Cache
+A solve takes seconds, so results are cached on disk (``$AIRSHIP_GYM_CACHE`` or
+``~/.cache/airship_gym``), keyed by a hash of everything the solution depends on: hull profile,
+air density, mode-shape coefficients, mesh resolution and the capytaine version.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from airship_gym.model.geometry import Geometry, lamb_k_factors
+from airship_gym.model.structure import BeamModes, shape_directions
+
+__all__ = ["AddedMass", "added_mass", "spheroid_added_mass", "hull_mesh_rings", "strip_theory_qq",
+           "lamb_rigid_added_mass", "cache_dir"]
+
+DEFAULT_MESH = (80, 48)  # (rings, panels per ring); see scripts/convergence.py
+
+
+@dataclass(frozen=True)
+class AddedMass:
+    """The added-mass matrices of Table 1 (Eq. 14), in the body frame at the c.v.
+
+    Shapes: M_rr (6, 6) [kg, kg m, kg m^2 blocks]; M_rq, M_rs (6, 2N); M_qq, M_qs, M_ss (2N, 2N).
+    With mass-normalised modes M_qq is dimensionless (relative to M33 = I).
+    The remaining matrices are transposes: M_qr = M_rq^T, M_sr = M_rs^T, M_sq = M_qs^T.
+    """
+
+    M_rr: np.ndarray
+    M_rq: np.ndarray
+    M_qq: np.ndarray
+    M_rs: np.ndarray
+    M_qs: np.ndarray
+    M_ss: np.ndarray
+    n_panels: int
+
+    @property
+    def M_qr(self) -> np.ndarray:
+        return self.M_rq.T
+
+    @property
+    def M_sr(self) -> np.ndarray:
+        return self.M_rs.T
+
+    @property
+    def M_sq(self) -> np.ndarray:
+        return self.M_qs.T
+
+    def M_AT(self, q: np.ndarray) -> np.ndarray:
+        """Total added-mass matrix of Eq. (17) at elastic coordinates q, (6+2N, 6+2N).
+
+        ::
+
+            M_AT = [[M_rr, M_rq], [M_qr, M_qq]]
+                 + first column  [M_rs q; M_qs q]
+                 + first row     [q^T M_sr, q^T M_sq]
+                 + (0, 0) entry  q^T M_ss q
+
+        The q-terms sit in the u0 row and column because the slope potential is u0 q^T Phi_s
+        (Eq. 13): u0, the first generalised velocity, multiplies them.
+        """
+        q = np.asarray(q, dtype=float)
+        top = np.hstack([self.M_rr, self.M_rq])
+        bot = np.hstack([self.M_qr, self.M_qq])
+        M = np.vstack([top, bot])
+        col = np.concatenate([self.M_rs @ q, self.M_qs @ q])
+        M[:, 0] += col
+        M[0, :] += col
+        M[0, 0] += q @ self.M_ss @ q
+        return M
+
+
+def cache_dir() -> Path:
+    d = Path(os.environ.get("AIRSHIP_GYM_CACHE", Path.home() / ".cache" / "airship_gym"))
+    d.mkdir(parents=True, exist_ok=True)
+    return d
+
+
+def hull_mesh_rings(geom: Geometry, n_rings: int, n_theta: int):
+    """Vertices (n_v, 3) and quad faces (n_f, 4) of the hull, outward normals, body frame."""
+    L = geom.ship.hull.length
+    t = np.linspace(0.0, np.pi, n_rings + 1)
+    eps = 0.5 * L * (1.0 - np.cos(t))
+    R = geom.hull.radius(eps)
+    R[0] = R[-1] = 0.0
+    th = np.linspace(0.0, 2 * np.pi, n_theta, endpoint=False)
+    x = geom.x_of(eps)
+    V = np.stack([np.repeat(x, n_theta), np.outer(R, np.cos(th)).ravel(),
+                  np.outer(R, np.sin(th)).ravel()], 1)
+    i = np.arange(n_rings)[:, None]
+    j = np.arange(n_theta)[None, :]
+    a = i * n_theta + j
+    b = i * n_theta + (j + 1) % n_theta
+    c = (i + 1) * n_theta + (j + 1) % n_theta
+    d = (i + 1) * n_theta + j
+    # ring 0 is the nose (largest x); this order gives outward normals (checked in tests)
+    F = np.stack([a, d, c, b], -1).reshape(-1, 4)
+    return V, F
+
+
+def _cache_key(geom: Geometry, modes: BeamModes, mesh: tuple[int, int], version: str) -> str:
+    h = geom.ship.hull
+    payload = json.dumps({
+        "hull": [h.profile, h.length, h.max_radius, h.max_radius_station, h.tail_exponent],
+        "rho": geom.ship.environment.air_density, "mesh": list(mesh), "capytaine": version,
+        "n_modes": modes.n_modes, "schema": 1,
+    }, sort_keys=True).encode()
+    hsh = hashlib.sha256(payload)
+    hsh.update(np.ascontiguousarray(np.round(modes.nodes, 12)).tobytes())
+    hsh.update(np.ascontiguousarray(np.round(modes.coeffs, 12)).tobytes())
+    return hsh.hexdigest()[:24]
+
+
+def added_mass(geom: Geometry, modes: BeamModes, mesh: tuple[int, int] = DEFAULT_MESH,
+               use_cache: bool = True, richardson: bool = True) -> AddedMass:
+    """Solve all Table 1 matrices with capytaine (see module docstring).
+
+    Args:
+        mesh: (rings, panels per ring) of the fine mesh; both must be even with ``richardson``.
+        richardson: extrapolate from ``mesh`` and the mesh with half the resolution.
+    """
+    import capytaine as cpt
+
+    if richardson and (mesh[0] % 2 or mesh[1] % 2):
+        raise ValueError(f"mesh {mesh} must have even entries for Richardson extrapolation")
+    key = _cache_key(geom, modes, (*mesh, int(richardson)), cpt.__version__)
+    path = cache_dir() / f"added_mass_{key}.npz"
+    if use_cache and path.exists():
+        with np.load(path) as z:
+            return AddedMass(**{k: z[k] for k in ("M_rr", "M_rq", "M_qq", "M_rs", "M_qs",
+                                                  "M_ss")}, n_panels=int(z["n_panels"]))
+    A, n_panels = _solve(geom, modes, mesh)
+    if richardson:
+        A2, _ = _solve(geom, modes, (mesh[0] // 2, mesh[1] // 2))
+        A = 2.0 * A - A2
+    N2 = 2 * modes.n_modes
+    r, q, s = slice(0, 6), slice(6, 6 + N2), slice(6 + N2, 6 + 2 * N2)
+    am = AddedMass(M_rr=A[r, r], M_rq=A[r, q], M_qq=A[q, q], M_rs=A[r, s], M_qs=A[q, s],
+                   M_ss=A[s, s], n_panels=n_panels)
+    if use_cache:
+        tmp = path.with_suffix(".tmp.npz")
+        np.savez(tmp, M_rr=am.M_rr, M_rq=am.M_rq, M_qq=am.M_qq, M_rs=am.M_rs, M_qs=am.M_qs,
+                 M_ss=am.M_ss, n_panels=n_panels)
+        os.replace(tmp, path)
+    return am
+
+
+def _solve(geom: Geometry, modes: BeamModes | None, mesh: tuple[int, int]):
+    import capytaine as cpt
+
+    cpt.set_logging(logging.WARNING)
+    V, F = hull_mesh_rings(geom, *mesh)
+    m = cpt.Mesh(V, F, name="hull")
+    body = cpt.FloatingBody(mesh=m, dofs=cpt.rigid_body_dofs(rotation_center=(0.0, 0.0, 0.0)))
+    names = list(body.dofs)
+    if modes is not None:
+        c = m.faces_centers
+        eps = geom.eps_cv - c[:, 0]
+        d = shape_directions(modes.n_modes)
+        psi = np.concatenate([modes.psi(eps)] * 2)                   # (2N, n_faces)
+        dpsi = np.concatenate([modes.psi(eps, deriv=1, wrt="x")] * 2)
+        for i in range(2 * modes.n_modes):
+            body.dofs[f"q{i}"] = psi[i][:, None] * d[i][None, :]
+            body.dofs[f"s{i}"] = -dpsi[i][:, None] * d[i][None, :]
+        names += [f"q{i}" for i in range(2 * modes.n_modes)]
+        names += [f"s{i}" for i in range(2 * modes.n_modes)]
+    rho = geom.ship.environment.air_density
+    solver = cpt.BEMSolver()
+    probs = [cpt.RadiationProblem(body=body, radiating_dof=n, omega=0.0, free_surface=np.inf,
+                                  water_depth=np.inf, rho=rho) for n in names]
+    results = solver.solve_all(probs, progress_bar=False)
+    A = np.zeros((len(names), len(names)))
+    for res in results:
+        j = names.index(res.radiating_dof)
+        for i, n in enumerate(names):
+            A[i, j] = res.added_masses[n]
+    return 0.5 * (A + A.T), m.nb_faces
+
+
+def rigid_added_mass_bem(geom: Geometry, mesh: tuple[int, int] = DEFAULT_MESH) -> np.ndarray:
+    """M_rr alone (no modes), (6, 6): used for the Lamb check and mesh-convergence studies."""
+    A, _ = _solve(geom, None, mesh)
+    return A
+
+
+def lamb_rigid_added_mass(geom: Geometry) -> np.ndarray:
+    """diag(k1 m', k2 m', k2 m', 0, k' I', k' I') of the equivalent ellipsoid (Li & Nahon [7]).
+
+    m' = rho V_B, I' = m' (a^2 + b^2)/5 of the spheroid with the hull's length and volume.
+    A cross-check for the BEM M_rr, not used by the model.
+    """
+    rho = geom.ship.environment.air_density
+    k1, k2, kp = lamb_k_factors(geom.eq_fineness)
+    a, b = geom.eq_length / 2, geom.eq_diameter / 2
+    m0 = rho * geom.volume
+    I0 = m0 * (a * a + b * b) / 5.0
+    return np.diag([k1 * m0, k2 * m0, k2 * m0, 0.0, kp * I0, kp * I0])
+
+
+def strip_theory_qq(geom: Geometry, modes: BeamModes) -> np.ndarray:
+    """Strip-theory M_qq = rho int S psi_i psi_j dx (2-D circle, k = 1), (2N, 2N).
+
+    Ignores the 3-D relief of the flow; it overpredicts the bending added mass of a hull of
+    fineness ~4. A cross-check only.
+    """
+    st = geom.stations
+    ps = modes.psi(st.eps)
+    blk = geom.ship.environment.air_density * (ps * geom.hull.area(st.eps) * st.w) @ ps.T
+    N = modes.n_modes
+    out = np.zeros((2 * N, 2 * N))
+    out[:N, :N] = out[N:, N:] = blk
+    return out
+
+
+def spheroid_added_mass(geom: Geometry, modes: BeamModes, n_terms: int = 48,
+                        n_mu: int = 400) -> AddedMass:
+    """Table 1 matrices for the equivalent prolate spheroid, by the analytic solution (Sec. III.A).
+
+    The paper's route: the spheroid with the hull's length and volume, nose and tail at the
+    hull's, solved in prolate spheroidal coordinates (xi, mu, phi), x_local = c mu xi,
+    r = c sqrt(xi^2 - 1) sqrt(1 - mu^2), surface xi = xi0 = 1/e. For a normal-velocity field
+    V_n = g(mu)/h_xi cos(phi) the exterior potential is::
+
+        Phi = sum_n a_n P_n^1(mu) Q_n^1(xi)/Q_n^1'(xi0) cos(phi),
+        a_n = (2n+1)/(2n(n+1)) int g P_n^1 dmu,
+        M_ij = -rho pi c (xi0^2 - 1) sum_n a_n^i a_n^j (Q_n^1/Q_n^1')(xi0) 2n(n+1)/(2n+1)
+
+    and the axial (m = 0) problem likewise with P_n, Q_n and 2 pi. With g = h_xi (u_x n_x +
+    u_r n_r): h_xi n_x = c mu, h_xi n_r = c xi0 sqrt(1 - mu^2)/sqrt(xi0^2 - 1). Lateral fields
+    (sway, yaw, lateral modes and slopes) are solved; the vertical ones follow by the rotation
+    y -> z, which maps yaw to -pitch. Roll has no added mass on a body of revolution.
+    """
+    import scipy.special as sps
+
+    L, D = geom.eq_length, geom.eq_diameter
+    a, b = L / 2, D / 2
+    c = np.sqrt(a * a - b * b)
+    xi0 = a / c
+    x0 = geom.x_of(L / 2)                       # body x of the spheroid centre
+    rho = geom.ship.environment.air_density
+    mu, wmu = np.polynomial.legendre.leggauss(n_mu)
+    sq = np.sqrt(1 - mu * mu)
+    hnx = c * mu
+    hnr = c * xi0 * sq / np.sqrt(xi0 * xi0 - 1)
+    x = x0 + c * mu * xi0                        # body x of the surface points
+    r = c * np.sqrt(xi0 * xi0 - 1) * sq
+    eps = geom.eps_cv - x
+    N = modes.n_modes
+    psi = modes.psi(eps)                        # (N, n_mu)
+    dpsi = modes.psi(eps, deriv=1, wrt="x")
+    # lateral family: rows = sway, yaw, q_1..q_N (lateral), s_1..s_N (lateral)
+    g = np.vstack([hnr, (-r) * hnx + x * hnr, psi * hnr, -dpsi * hnr])
+    n = np.arange(1, n_terms + 1)
+    P = np.stack([sps.lpmv(1, k, mu) for k in n])              # (n_terms, n_mu)
+    Q, dQ = sps.lqmn(1, n_terms, xi0)
+    ratio = Q[1, 1:] / dQ[1, 1:]
+    norm = 2 * n * (n + 1) / (2 * n + 1)
+    an = (g * wmu) @ P.T / norm                                 # (n_fields, n_terms)
+    Mlat = -rho * np.pi * c * (xi0 * xi0 - 1) * (an * ratio * norm) @ an.T
+    # axial problem: surge, g = c mu -> P_1 only
+    Q0, dQ0 = sps.lqmn(0, 1, xi0)
+    a1 = 1.5 * float((c * mu * wmu) @ mu)
+    m_surge = -rho * 2 * np.pi * c * (xi0 * xi0 - 1) * a1 * a1 * (Q0[0, 1] / dQ0[0, 1]) * 2 / 3
+    # assemble the (6 + 4N) matrix in the BEM layout [surge..yaw, q(2N), s(2N)]
+    n_all = 6 + 4 * N
+    A = np.zeros((n_all, n_all))
+    lat_idx = [1, 5] + [6 + i for i in range(N)] + [6 + 2 * N + i for i in range(N)]
+    ver_idx = [2, 4] + [6 + N + i for i in range(N)] + [6 + 3 * N + i for i in range(N)]
+    sgn = np.ones(len(lat_idx))
+    sgn[1] = -1.0                                               # yaw -> -pitch
+    A[np.ix_(lat_idx, lat_idx)] = Mlat
+    A[np.ix_(ver_idx, ver_idx)] = Mlat * np.outer(sgn, sgn)
+    A[0, 0] = m_surge
+    N2 = 2 * N
+    r_, q_, s_ = slice(0, 6), slice(6, 6 + N2), slice(6 + N2, 6 + 2 * N2)
+    return AddedMass(M_rr=A[r_, r_], M_rq=A[r_, q_], M_qq=A[q_, q_], M_rs=A[r_, s_],
+                     M_qs=A[q_, s_], M_ss=A[s_, s_], n_panels=0)

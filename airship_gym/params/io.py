@@ -1,0 +1,234 @@
+"""Strict TOML loader for airship parameter files.
+
+``load_airship("skyship500")`` loads a file shipped in this package; any other argument is a
+path. The loader rejects a missing, unknown, non-numeric, NaN/inf or non-physical value with an
+:class:`AirshipFileError` that names the file, the key and the value, e.g.
+``skyship500.toml: hull.length must be > 0, got -3.0``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any, get_args, get_origin, get_type_hints
+
+import numpy as np
+
+from airship_gym.params.schema import (
+    Aerodynamics,
+    Airship,
+    Environment,
+    Fins,
+    Hull,
+    MassComponent,
+    Meta,
+    Structure,
+    Thruster,
+)
+
+__all__ = ["AirshipFileError", "load_airship", "shipped_airships", "airship_from_dict"]
+
+_SEGMENT_ONLY = ("start", "end", "y", "z")
+
+
+class AirshipFileError(ValueError):
+    """A parameter file is malformed or describes a non-physical airship."""
+
+
+def shipped_airships() -> list[str]:
+    """Names of the airship files shipped inside the package."""
+    files = resources.files("airship_gym.params")
+    return sorted(p.name[:-5] for p in files.iterdir() if p.name.endswith(".toml"))
+
+
+def load_airship(name_or_path: str | Path = "skyship500") -> Airship:
+    """Load and validate an airship file.
+
+    Args:
+        name_or_path: the name of a shipped file (``"skyship500"``, ``"ellipsoid_test"``) or a
+            path to a TOML file of the same layout.
+    """
+    text, label = _read(name_or_path)
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise AirshipFileError(f"{label}: not valid TOML: {exc}") from None
+    return airship_from_dict(raw, label=label)
+
+
+def _read(name_or_path: str | Path) -> tuple[str, str]:
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        if not p.is_file():
+            raise AirshipFileError(f"airship file not found: {p}")
+        return p.read_text(encoding="utf-8"), str(p)
+    name = str(name_or_path)
+    res = resources.files("airship_gym.params").joinpath(f"{name}.toml")
+    if not res.is_file():
+        raise AirshipFileError(
+            f"unknown airship {name!r}: not a file path and not one of {shipped_airships()}"
+        )
+    return res.read_text(encoding="utf-8"), f"{name}.toml"
+
+
+def airship_from_dict(raw: dict[str, Any], label: str = "<dict>") -> Airship:
+    """Build a validated :class:`Airship` from the parsed TOML tables."""
+    err = _Errors(label)
+    tables = dict(raw)
+    top = {
+        "meta": Meta,
+        "environment": Environment,
+        "hull": Hull,
+        "structure": Structure,
+        "aerodynamics": Aerodynamics,
+        "fins": Fins,
+    }
+    known = set(top) | {"thrusters", "mass"}
+    for key in tables:
+        if key not in known:
+            err.fail(f"unknown table [{key}] (expected one of {sorted(known)})")
+    parts: dict[str, Any] = {}
+    for key, cls in top.items():
+        parts[key] = _build(cls, _table(tables, key, err), key, err)
+    thrusters = tables.get("thrusters", [])
+    if not isinstance(thrusters, list):
+        err.fail("thrusters must be an array of tables [[thrusters]]")
+    parts["thrusters"] = tuple(
+        _build(Thruster, t, f"thrusters[{i}]", err) for i, t in enumerate(thrusters)
+    )
+    mass = tables.get("mass")
+    if not isinstance(mass, list) or not mass:
+        err.fail("missing key: at least one [[mass]] component is required")
+    comps = []
+    for i, m in enumerate(mass):
+        path = f"mass[{i}]"
+        if not isinstance(m, dict):
+            err.fail(f"{path} must be a table")
+        m = dict(m)
+        if m.get("kind") != "segment":
+            for k in _SEGMENT_ONLY:
+                if k in m:
+                    err.fail(f"{path}.{k} is only allowed for kind = 'segment', got {m[k]!r}")
+                m[k] = 0.0
+        comps.append(_build(MassComponent, m, path, err))
+    parts["mass_components"] = tuple(comps)
+    ship = Airship(**parts, source=label)
+    _check_physics(ship, err)
+    return ship
+
+
+def _table(tables: dict, key: str, err: _Errors) -> dict:
+    if key not in tables:
+        err.fail(f"missing table [{key}]")
+    t = tables[key]
+    if not isinstance(t, dict):
+        err.fail(f"[{key}] must be a table, got {t!r}")
+    return t
+
+
+class _Errors:
+    def __init__(self, label: str):
+        self.label = label
+
+    def fail(self, msg: str):
+        raise AirshipFileError(f"{self.label}: {msg}")
+
+
+def _build(cls, table: dict, path: str, err: _Errors):
+    if not isinstance(table, dict):
+        err.fail(f"{path} must be a table, got {table!r}")
+    hints = get_type_hints(cls)
+    fields = [f for f in dataclasses.fields(cls) if not f.metadata.get("internal")]
+    names = {f.name for f in fields}
+    for key in table:
+        if key not in names:
+            err.fail(f"unknown key {path}.{key} (expected one of {sorted(names)})")
+    values = {}
+    for f in fields:
+        key = f"{path}.{f.name}"
+        if f.name not in table:
+            err.fail(f"missing key {key}" + (f" [{f.metadata['unit']}]" if "unit" in f.metadata
+                                              else ""))
+        values[f.name] = _convert(table[f.name], hints[f.name], f.metadata, key, err)
+    return cls(**values)
+
+
+def _number(v: Any, meta: dict, key: str, err: _Errors) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        err.fail(f"{key} must be a number, got {v!r}")
+    x = float(v)
+    if not math.isfinite(x):
+        err.fail(f"{key} must be finite, got {v!r}")
+    for bound, ok, word in (("gt", lambda a, b: a > b, ">"), ("ge", lambda a, b: a >= b, ">="),
+                            ("lt", lambda a, b: a < b, "<"), ("le", lambda a, b: a <= b, "<=")):
+        b = meta.get(bound)
+        if b is not None and not ok(x, b):
+            err.fail(f"{key} must be {word} {b:g}, got {x:g}")
+    return x
+
+
+def _convert(v: Any, hint, meta: dict, key: str, err: _Errors):
+    if hint is float:
+        return _number(v, meta, key, err)
+    if hint is str:
+        if not isinstance(v, str):
+            err.fail(f"{key} must be a string, got {v!r}")
+        choices = meta.get("choices")
+        if choices and v not in choices:
+            err.fail(f"{key} must be one of {list(choices)}, got {v!r}")
+        return v
+    if get_origin(hint) is tuple and get_args(hint)[0] is float:
+        if not isinstance(v, list):
+            err.fail(f"{key} must be a list of numbers, got {v!r}")
+        return tuple(_number(x, meta, f"{key}[{i}]", err) for i, x in enumerate(v))
+    raise TypeError(f"unsupported field type {hint} for {key}")  # programming error
+
+
+def _check_physics(ship: Airship, err: _Errors) -> None:
+    """Cross-field checks: the airship must be geometrically possible."""
+    h = ship.hull
+    L = h.length
+    if 2.0 * h.max_radius > L:
+        err.fail(f"hull.max_radius must be <= length/2 = {L / 2:g} (fineness >= 1), "
+                 f"got {h.max_radius:g}")
+    if h.profile == "ellipsoid" and (h.max_radius_station != 0.5 or h.tail_exponent != 0.5):
+        err.fail("hull.profile = 'ellipsoid' needs max_radius_station = 0.5 and "
+                 f"tail_exponent = 0.5, got {h.max_radius_station:g} and {h.tail_exponent:g}")
+    if not h.viscous_start < L:
+        err.fail(f"hull.viscous_start must be < hull.length = {L:g}, got {h.viscous_start:g}")
+
+    f = ship.fins
+    if len(set(f.angles_deg)) != len(f.angles_deg):
+        err.fail(f"fins.angles_deg has repeated angles: {list(f.angles_deg)}")
+    for i, a in enumerate(f.angles_deg):
+        if not 0.0 <= a < 360.0:
+            err.fail(f"fins.angles_deg[{i}] must be in [0, 360), got {a:g}")
+    root_te = f.root_le_station + f.root_chord
+    tip_le = f.root_le_station + f.tip_le_offset
+    if root_te > L:
+        err.fail(f"fins: root trailing edge at {root_te:g} m (root_le_station + root_chord) is "
+                 f"behind the tail at hull.length = {L:g} m")
+    if tip_le < 0.0 or tip_le + f.tip_chord > L:
+        err.fail(f"fins: tip chord spans {tip_le:g}..{tip_le + f.tip_chord:g} m, outside the "
+                 f"hull length 0..{L:g} m")
+    if f.angles_deg:
+        r_root = float(np.max(h.radius(np.linspace(f.root_le_station, root_te, 201))))
+        if f.semispan <= r_root:
+            err.fail(f"fins.semispan must exceed the hull radius along the fin root "
+                     f"({r_root:.3f} m), got {f.semispan:g}: the fin would be inside the hull")
+    if f.flap_chord >= min(f.root_chord, f.tip_chord):
+        err.fail(f"fins.flap_chord must be < the smallest fin chord "
+                 f"({min(f.root_chord, f.tip_chord):g} m), got {f.flap_chord:g}")
+
+    for i, t in enumerate(ship.thrusters):
+        if t.station > L:
+            err.fail(f"thrusters[{i}].station must be <= hull.length = {L:g}, got {t.station:g}")
+    for i, c in enumerate(ship.mass_components):
+        if c.kind == "segment" and not (c.start < c.end <= L):
+            err.fail(f"mass[{i}] ({c.name}): need 0 <= start < end <= hull.length = {L:g}, "
+                     f"got start = {c.start:g}, end = {c.end:g}")
+        if c.kind == "fins" and not f.angles_deg:
+            err.fail(f"mass[{i}] ({c.name}) has kind = 'fins' but the airship has no fins")
