@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: venv demo test test-all lint bench clean
+.PHONY: venv demo test test-all lint figures clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -26,6 +26,10 @@ test: $(STAMP)
 
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+figures: $(STAMP)
+	$(BIN)/airship-gym modes --plot docs/modes.png > /dev/null
+	$(BIN)/python scripts/convergence.py > /dev/null
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
