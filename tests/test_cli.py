@@ -12,9 +12,8 @@ from airship_gym.cli import main
 def test_modes_json_keys(capsys):
     assert main(["modes", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    for key in ("vacuum_rad_s", "in_air_rad_s", "M33", "M_qq", "mass_kg", "cg_m",
-                "inertia_kg_m2"):
-        assert key in out
+    assert set(out) == {"vacuum_rad_s", "in_air_rad_s", "M33", "M_qq", "mass_kg", "cg_m",
+                        "inertia_kg_m2"}
     assert len(out["vacuum_rad_s"]) == 2 and out["vacuum_rad_s"][0] < out["vacuum_rad_s"][1]
     assert len(out["in_air_rad_s"]) == 2
     assert all(a < v for a, v in zip(out["in_air_rad_s"], out["vacuum_rad_s"], strict=True))
@@ -34,7 +33,10 @@ def test_modes_text_and_plot(tmp_path, capsys):
 
 def test_modes_spheroid_method(capsys):
     assert main(["modes", "--json", "--added-mass", "spheroid"]) == 0
-    assert json.loads(capsys.readouterr().out)["added_mass_method"] == "spheroid"
+    spheroid = json.loads(capsys.readouterr().out)["M_qq"]
+    assert main(["modes", "--json"]) == 0
+    bem = json.loads(capsys.readouterr().out)["M_qq"]
+    assert spheroid != bem and spheroid[0][0] == pytest.approx(bem[0][0], rel=0.05)
 
 
 def test_bad_airship_file_is_a_clear_error(tmp_path):

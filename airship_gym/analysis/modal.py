@@ -42,11 +42,9 @@ class ModalSummary:
     in_air: np.ndarray
 
     def to_dict(self) -> dict:
-        """The ``airship-gym modes --json`` object."""
+        """The ``airship-gym modes --json`` object (exactly the keys of the issue's contract)."""
         c = self.cloud
         return {
-            "airship": self.ship.meta.name,
-            "added_mass_method": self.method,
             "vacuum_rad_s": [float(w) for w in self.modes.omega],
             "in_air_rad_s": [float(w) for w in self.in_air],
             "M33": self.integrals.M33.tolist(),

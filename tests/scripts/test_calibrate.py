@@ -1,15 +1,12 @@
-"""The shipped Skyship-500 masses are the ones scripts/calibrate_mass.py fits (slow: ~2 min)."""
+"""The shipped Skyship-500 masses are the ones scripts/calibrate_mass.py fits (~10 s)."""
 
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.mark.slow
 def test_calibration_reproduces_shipped_file():
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "calibrate_mass.py"), "--check"],
                        capture_output=True, text=True, timeout=900)
