@@ -270,6 +270,8 @@ class ModalIntegrals:
         direction: unit direction of Psi_i, (2N, 3).
         K: stiffness matrix, Eq. (4), (2N, 2N) [N m / (m^2 kg)] = diag(omega^2) [1/s^2].
         M33: int Psi_i . Psi_j dm, (2N, 2N) [-] (identity).
+        G: int psi_i psi_j dm of the scalar shapes, (2N, 2N) [-] (lateral i and vertical N+i
+            share a shape, so G = [[I, I], [I, I]]); int Psi_i Psi_j^T dm = G_ij d_i d_j^T.
         p: linear momentum coefficients p_i = int Psi_i dm, (2N, 3) [kg^(1/2)].
         r_psi: int r_k Psi_{i,l} dm, (2N, 3, 3) [m kg^(1/2)].
         h: angular-momentum coupling int r x Psi_i dm, (2N, 3) [m kg^(1/2)]; its x component for
@@ -286,6 +288,7 @@ class ModalIntegrals:
     direction: np.ndarray
     K: np.ndarray
     M33: np.ndarray
+    G: np.ndarray
     p: np.ndarray
     r_psi: np.ndarray
     h: np.ndarray
@@ -351,7 +354,8 @@ def modal_integrals(geom: Geometry, cloud: MassCloud, modes: BeamModes) -> Modal
     p = mp.sum(1)[:, None] * d
     r_psi = np.einsum("in,nk,il->ikl", mp, r, d)
     h = np.cross(np.einsum("in,nk->ik", mp, r), d)            # int r x (psi d) dm
-    M33 = (psi_full * cloud.m) @ psi_full.T * (d @ d.T)
+    G = (psi_full * cloud.m) @ psi_full.T
+    M33 = G * (d @ d.T)
     psi_cross = ((psi_full * cloud.m) @ psi_full.T)[:, :, None] * np.cross(
         d[:, None, :], d[None, :, :])
 
@@ -374,7 +378,8 @@ def modal_integrals(geom: Geometry, cloud: MassCloud, modes: BeamModes) -> Modal
     # hull due to fins: Eqs. (29)-(30), one fin
     C_HF = hull_due_to_fin_coefficient(geom, st.eps)
     I_HF = (phf * np.pi * hull.radius(st.eps) ** 2 * C_HF * st.w).sum(1)[:, None] * d
-    return ModalIntegrals(direction=d, K=K, M33=M33, p=p, r_psi=r_psi, h=h, psi_cross=psi_cross,
+    return ModalIntegrals(direction=d, K=K, M33=M33, G=G, p=p, r_psi=r_psi, h=h,
+                          psi_cross=psi_cross,
                           I_AS=I_AS, I_V1=I_V1, I_V2=I_V2, I_F=I_F, I_HF=I_HF,
                           fin_lift=fin_lift, C_HF=C_HF)
 

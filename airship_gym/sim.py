@@ -1,0 +1,173 @@
+"""Simulator: model constants + a fixed RK4 step + substeps per control step.
+
+``Simulator.step(x, u)`` advances one control interval (``substeps`` RK4 steps of ``dt``) in
+one compiled call; ``step_batch`` advances B airships at once over the same compiled function.
+No reward, no observation: that is the environment layer's job.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from airship_gym.integrators import rk4_combine
+from airship_gym.model.constants import TERMS, ModelConstants, build, in_air_max_frequency
+from airship_gym.model.dynamics import derivatives, n_wind_points, term_forces
+from airship_gym.model.state import StateLayout
+
+__all__ = ["Simulator", "SimulationError", "DEFAULT_DT", "RK4_OMEGA_DT_LIMIT"]
+
+DEFAULT_DT = 0.01          # s; from the convergence study in the README (scripts/dt_study.py)
+RK4_OMEGA_DT_LIMIT = 2.0   # refuse dt with omega_max dt above this (RK4 is stable to 2.83 on
+                           # the imaginary axis; the margin covers aerodynamic damping)
+
+
+class SimulationError(RuntimeError):
+    """The state, an input or the time step is invalid, or the model diverged."""
+
+
+@njit(cache=True)
+def _normalise_quat(x):
+    n = np.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6])
+    x[3:7] /= n
+
+
+@njit(cache=True)
+def _substeps(x, u, gen, wind, c, dt, n):
+    """n RK4 steps of derivatives() with u, gen and wind held; quaternion renormalised."""
+    for _ in range(n):
+        k1 = derivatives(x, u, gen, wind, c)
+        k2 = derivatives(x + 0.5 * dt * k1, u, gen, wind, c)
+        k3 = derivatives(x + 0.5 * dt * k2, u, gen, wind, c)
+        k4 = derivatives(x + dt * k3, u, gen, wind, c)
+        x = rk4_combine(x, k1, k2, k3, k4, dt)
+        _normalise_quat(x)
+    return x
+
+
+@njit(cache=True, parallel=True)
+def _substeps_batch(X, U, GEN, WIND, c, dt, n):
+    out = np.empty_like(X)
+    for b in prange(X.shape[0]):
+        out[b] = _substeps(X[b].copy(), U[b], GEN[b], WIND[b], c, dt, n)
+    return out
+
+
+class Simulator:
+    """Fixed-step simulation of one model.
+
+    Args:
+        constants: a :class:`ModelConstants` (from :func:`constants.build`), or None to build
+            one from ``ship``, ``variant``, ``n_modes`` and ``terms``.
+        dt: RK4 step [s]; refused if the stiffest in-air mode makes it unstable.
+        control_dt: interval of one :meth:`step` [s]; must be a whole number of ``dt``.
+    """
+
+    def __init__(self, constants: ModelConstants | None = None, *, ship="skyship500",
+                 variant: str = "flexible", n_modes: int = 2, terms=None,
+                 dt: float = DEFAULT_DT, control_dt: float = 0.1):
+        self.c = constants if constants is not None else build(ship, variant, n_modes, terms)
+        self.layout = StateLayout(self.c.N, self.c.rT.shape[0])
+        if not (np.isfinite(dt) and dt > 0):
+            raise SimulationError(f"dt must be a positive number of seconds, got {dt!r}")
+        if not (np.isfinite(control_dt) and control_dt > 0):
+            raise SimulationError(f"control_dt must be positive, got {control_dt!r}")
+        self.omega_max = in_air_max_frequency(self.c)
+        if self.omega_max * dt > RK4_OMEGA_DT_LIMIT:
+            raise SimulationError(
+                f"dt = {dt:g} s is too large for the stiffest in-air bending mode "
+                f"({self.omega_max:.1f} rad/s): RK4 needs omega dt <= {RK4_OMEGA_DT_LIMIT}, "
+                f"i.e. dt <= {RK4_OMEGA_DT_LIMIT / self.omega_max:.4f} s")
+        n = control_dt / dt
+        if abs(n - round(n)) > 1e-9 * max(1.0, n):
+            raise SimulationError(f"control_dt = {control_dt:g} s is not a whole number of "
+                                  f"dt = {dt:g} s")
+        self.dt = float(dt)
+        self.control_dt = float(control_dt)
+        self.substeps = int(round(n))
+        self.n_wind = n_wind_points(self.c)
+        self._zero_gen = np.zeros(6 + 2 * self.c.N)
+        self._zero_wind = np.zeros((self.n_wind, 3))
+
+    # ------------------------------------------------------------------ checks
+    def _check(self, x, u, gen, wind, batch: bool = False):
+        lay = self.layout
+        x = np.asarray(x, dtype=float)
+        u = np.asarray(u, dtype=float)
+        shape_x = (x.shape[0], lay.n) if batch else (lay.n,)
+        if x.shape != shape_x:
+            raise SimulationError(f"state must have shape {shape_x}, got {x.shape}")
+        nb = x.shape[0] if batch else None
+        shape_u = (nb, lay.n_u) if batch else (lay.n_u,)
+        if u.shape != shape_u:
+            raise SimulationError(f"input must have shape {shape_u} ({lay.input_names()}), "
+                                  f"got {u.shape}")
+        for name, arr, names in (("state", x, lay.names()), ("input", u, lay.input_names())):
+            bad = ~np.isfinite(arr)
+            if bad.any():
+                idx = np.argwhere(bad)[0]
+                raise SimulationError(f"{name} has a non-finite value: "
+                                      f"{names[idx[-1]]} = {arr[tuple(idx)]}")
+        if gen is None:
+            gen = np.broadcast_to(self._zero_gen, (nb, self._zero_gen.size)) if batch \
+                else self._zero_gen
+        gen = np.ascontiguousarray(gen, dtype=float)
+        if wind is None:
+            wind = (np.broadcast_to(self._zero_wind, (nb, *self._zero_wind.shape)) if batch
+                    else self._zero_wind)
+        wind = np.ascontiguousarray(wind, dtype=float)
+        want_w = (nb, self.n_wind, 3) if batch else (self.n_wind, 3)
+        if wind.shape != want_w:
+            raise SimulationError(f"wind must have shape {want_w} (c.v., viscous stations, "
+                                  f"fin quarter chords; NED m/s), got {wind.shape}")
+        if not (np.isfinite(wind).all() and np.isfinite(gen).all()):
+            raise SimulationError("wind and generalised input must be finite")
+        return np.ascontiguousarray(x), np.ascontiguousarray(u), gen, wind
+
+    def _check_result(self, x, t_label="step"):
+        if not np.isfinite(x).all():
+            detail = (" (the quasi-static deformation of Eq. 34 has no solution: beyond the "
+                      "divergence speed)" if self.c.variant == 2 else "")
+            raise SimulationError(f"the model diverged during this {t_label}: non-finite "
+                                  f"state{detail}")
+        return x
+
+    # ------------------------------------------------------------------ physics
+    def derivatives(self, x, u, gen=None, wind=None) -> np.ndarray:
+        x, u, gen, wind = self._check(x, u, gen, wind)
+        return derivatives(x, u, gen, wind, self.c)
+
+    def step(self, x, u, wind=None, gen=None) -> np.ndarray:
+        """Advance one control interval; returns the new state."""
+        x, u, gen, wind = self._check(x, u, gen, wind)
+        return self._check_result(_substeps(x.copy(), u, gen, wind, self.c, self.dt,
+                                            self.substeps))
+
+    def step_batch(self, X, U, WIND=None, GEN=None) -> np.ndarray:
+        """Advance B airships one control interval: X (B, n), U (B, n_u)."""
+        X, U, GEN, WIND = self._check(X, U, GEN, WIND, batch=True)
+        return self._check_result(_substeps_batch(X, U, GEN, WIND, self.c, self.dt,
+                                                  self.substeps))
+
+    def force_breakdown(self, x, u, wind=None) -> dict[str, np.ndarray]:
+        """Every term's [F_b, M_b, Q] (6+2N,) at state x: the names of constants.TERMS plus
+        "inertial" and "elastic" (-K q); "q_aero" holds the elastic coordinates the
+        aerodynamic terms used (q_s for the quasi-static variant)."""
+        x, u, gen, wind = self._check(x, u, None, wind)
+        rows, q_aero, ok = term_forces(x, u, wind, self.c)
+        out = {name: rows[i].copy() for i, name in enumerate(TERMS)}
+        out["inertial"] = rows[len(TERMS)].copy()
+        el = np.zeros(6 + 2 * self.c.N)
+        if self.c.variant == 0:
+            el[6:] = -self.c.K @ x[self.layout.q]
+        out["elastic"] = el
+        out["q_aero"] = q_aero.copy()
+        if not ok:
+            raise SimulationError("the quasi-static deformation (Eq. 34) did not converge")
+        return out
+
+    def aerodynamic(self, x, u, wind=None) -> np.ndarray:
+        """F_AD, M_AD, Q_AD of Eq. (10) (potential nonlinear + viscous + fins + hull due to
+        fins + axial drag), as plotted in the paper's Figs. 9 and 11."""
+        b = self.force_breakdown(x, u, wind)
+        return sum(b[k] for k in ("potential", "viscous", "fins", "hull_fins", "axial"))
