@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: venv demo test test-all lint figures clean
+.PHONY: venv demo test test-all lint figures bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -30,6 +30,11 @@ test-all: $(STAMP)
 figures: $(STAMP)
 	$(BIN)/airship-gym modes --plot docs/modes.png > /dev/null
 	$(BIN)/python scripts/convergence.py > /dev/null
+	$(BIN)/python scripts/time_responses.py > /dev/null
+
+bench: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[bench]"
+	$(BIN)/python scripts/benchmark.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -1,4 +1,4 @@
-"""Command line: ``airship-gym modes [--json] [--plot FILE]``."""
+"""Command line: ``airship-gym modes | simulate``."""
 
 from __future__ import annotations
 
@@ -24,6 +24,25 @@ def _modes(args) -> int:
     return 0
 
 
+def _simulate(args) -> int:
+    from pathlib import Path
+
+    from airship_gym.analysis.cases import plot_cases, run_case, write_csv
+
+    models = ["flexible", "rigid"] if args.compare else [args.model]
+    out = Path(args.out)
+    results = []
+    for model in models:
+        res = run_case(args.case, model=model, duration=args.duration, speed=args.speed)
+        results.append(res)
+        name = "timeseries.csv" if len(models) == 1 else f"timeseries_{model}.csv"
+        print(f"wrote {write_csv(res, out / name)}")
+    if not args.no_plot:
+        for p in plot_cases(results, out):
+            print(f"wrote {p}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="airship-gym", description="airship_gym command line")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -37,10 +56,19 @@ def main(argv: list[str] | None = None) -> int:
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--plot", metavar="FILE", help="write mode shapes and m(eps) to a PNG")
     m.set_defaults(func=_modes)
+    s = sub.add_parser("simulate", help="the paper's time responses (case 1 and case 2)")
+    s.add_argument("--case", choices=("elevator-step", "rudder-step"), required=True)
+    s.add_argument("--model", choices=("flexible", "rigid", "quasi_static"), default="flexible")
+    s.add_argument("--compare", action="store_true", help="flexible and rigid together")
+    s.add_argument("--duration", type=float, default=60.0, help="seconds (default 60)")
+    s.add_argument("--speed", type=float, default=30.0, help="trim airspeed [m/s]")
+    s.add_argument("--out", default="out/simulate", help="output folder")
+    s.add_argument("--no-plot", action="store_true")
+    s.set_defaults(func=_simulate)
     args = ap.parse_args(argv)
     try:
         return args.func(args)
-    except (AirshipFileError, ValueError) as exc:
+    except (AirshipFileError, ValueError, RuntimeError) as exc:
         print(f"airship-gym: error: {exc}", file=sys.stderr)
         return 2
 

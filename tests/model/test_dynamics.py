@@ -97,7 +97,7 @@ def test_rigid_equals_flexible_with_elastic_coordinates_held_at_zero(flex, rigid
     np.testing.assert_allclose(acc_rigid, acc_held, rtol=1e-10, atol=1e-12)
 
 
-def _elevator_run(sim, seconds, de=np.deg2rad(10)):
+def _elevator_run(sim, seconds, de=0.17453292519943295):  # 10 deg
     tr = trim_generalised(sim, 30.0)
     x, u = tr.x.copy(), tr.u.copy()
     u[0] = de
