@@ -8,7 +8,7 @@ No reward, no observation: that is the environment layer's job.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from airship_gym.integrators import rk4_combine
 from airship_gym.model.constants import TERMS, ModelConstants, build, in_air_max_frequency
@@ -45,10 +45,12 @@ def _substeps(x, u, gen, wind, c, dt, n):
     return x
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _substeps_batch(X, U, GEN, WIND, c, dt, n):
+    """All B airships through _substeps in one compiled call (serial: numba's parallel loops
+    cannot take the grouped constants, nested tuples of arrays, as arguments)."""
     out = np.empty_like(X)
-    for b in prange(X.shape[0]):
+    for b in range(X.shape[0]):
         out[b] = _substeps(X[b].copy(), U[b], GEN[b], WIND[b], c, dt, n)
     return out
 

@@ -29,6 +29,31 @@ TERMS = ("gravity", "buoyancy", "thrust", "potential", "viscous", "fins", "hull_
          "controls")
 
 
+# Sub-tuples handed to the compiled force terms. Passing a tuple to a compiled function costs
+# one reference-count update per array in it (measured: ~0.65 us for the whole set), so each
+# term receives only the group it needs; the field names are those of ModelConstants.
+_GROUPS = {
+    "inert": ("N", "m", "g", "S0", "J0", "P", "A", "J1", "E", "H0", "C", "G", "d", "M33"),
+    "am": ("N", "M_rr", "M_rq", "M_qq", "M_rs", "M_qs", "M_ss", "Mrr11", "Mrr12", "Mrr21",
+           "Mrr22", "Mrq1", "Mrq2", "Mrs1", "Mrs2", "M_sq", "M_sr"),
+    "buoy": ("N", "rho", "g", "V", "I_AS"),
+    "visc": ("N", "rho", "xv", "wv", "dSv", "Rv", "psiv", "dpsiv", "k21", "etaCDC"),
+    "fin": ("N", "rho", "nF", "rc4", "psic4", "dpsic4", "fin_lift", "fin_x1", "fin_s1", "I_F",
+            "lift_ratio", "fin_area", "CDF0", "hf0", "hf1", "I_HF", "mix", "rd", "psid",
+            "dCL_ddelta", "dCD_flap", "axial_H", "I_AS"),
+    "thr": ("N", "rT", "psiT"),
+}
+_GROUP_TYPES = {}
+
+
+def _group_type(name: str):
+    from collections import namedtuple
+
+    if name not in _GROUP_TYPES:
+        _GROUP_TYPES[name] = namedtuple(f"{name.capitalize()}Constants", _GROUPS[name])
+    return _GROUP_TYPES[name]
+
+
 class ModelConstants(NamedTuple):
     """State-independent data of one model (see module docstring for layouts)."""
 
@@ -113,6 +138,19 @@ class ModelConstants(NamedTuple):
     ### Quasi-static solve (Eq. 34)
     qs_tol: float
     qs_maxiter: int
+    ### Groups for the compiled terms (same arrays, no copies): see _GROUPS
+    inert: tuple = ()
+    am: tuple = ()
+    buoy: tuple = ()
+    visc: tuple = ()
+    fin: tuple = ()
+    thr: tuple = ()
+
+    def regroup(self) -> ModelConstants:
+        """Rebuild the groups after ``_replace`` of a field they hold."""
+        d = self._asdict()
+        return self._replace(**{g: _group_type(g)(*(d[f] for f in fields))
+                                for g, fields in _GROUPS.items()})
 
 
 def in_air_max_frequency(c: ModelConstants) -> float:
@@ -215,4 +253,4 @@ def build(ship: Airship | str = "skyship500", variant: str = "flexible", n_modes
         max_thrust=np.array([t.max_thrust for t in ship.thrusters], dtype=float),
         max_vector=np.deg2rad([t.max_vector_angle_deg for t in ship.thrusters]).astype(float),
         qs_tol=1e-10, qs_maxiter=60,
-    )
+    ).regroup()

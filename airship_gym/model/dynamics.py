@@ -49,7 +49,7 @@ velocity (NED) at the points listed in :mod:`constants`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from airship_gym.model.forces.axial_drag import axial_drag
 from airship_gym.model.forces.controls import controls
@@ -188,35 +188,39 @@ def inertial(v0, omega, q, qd, c):
 
 
 @njit(cache=True, inline="always")
-def _air_relative(v0, R, wind_e, c):
-    """Body velocity relative to the air at the c.v., the viscous stations and the fins."""
-    nv = c.xv.shape[0]
-    nf = c.nF.shape[0]
-    wb = wind_e @ R                      # rows: R^T w
-    v_cv = v0 - wb[0]
+def _air_relative(v0, R, wind_e, nv, nf):
+    """Body velocity relative to the air at the c.v., the viscous stations and the fins
+    (v0 - R^T w at each wind point; scalar loops)."""
+    v_cv = np.empty(3)
     v_st = np.empty((nv, 3))
-    for j in range(nv):
-        v_st[j] = v0 - wb[1 + j]
     v_f = np.empty((nf, 3))
-    for k in range(nf):
-        v_f[k] = v0 - wb[1 + nv + k]
+    for j in range(1 + nv + nf):
+        w0, w1, w2 = wind_e[j, 0], wind_e[j, 1], wind_e[j, 2]
+        for a in range(3):
+            va = v0[a] - (R[0, a] * w0 + R[1, a] * w1 + R[2, a] * w2)
+            if j == 0:
+                v_cv[a] = va
+            elif j <= nv:
+                v_st[j - 1, a] = va
+            else:
+                v_f[j - 1 - nv, a] = va
     return v_cv, v_st, v_f
 
 
 @njit(cache=True, inline="always")
-def _aero_terms(out, v_cv, v_st, v_f, omega, q, qd, c):
-    e = c.enabled
-    q0s, alphas, vdf = fin_incidence(v_f, omega, q, qd, c)
+def _aero_terms(out, v_cv, v_st, v_f, omega, q, qd, e, am, visc, fin):
+    q0s, alphas, vdf = fin_incidence(v_f, omega, q, qd, fin)
     if e[T_POT] != 0.0:
-        out[T_POT] = potential_nonlinear(v_cv, omega, q, qd, c)
+        out[T_POT] = potential_nonlinear(v_cv, omega, q, qd, am)
     if e[T_VISC] != 0.0:
-        out[T_VISC] = hull_viscous(v_st, omega, q, qd, c)
+        out[T_VISC] = hull_viscous(v_st, omega, q, qd, visc)
     if e[T_FINS] != 0.0:
-        out[T_FINS] = fins(q0s, alphas, q, c)
+        out[T_FINS] = fins(q0s, alphas, q, fin)
     if e[T_HF] != 0.0:
-        out[T_HF] = hull_due_to_fins(q0s, alphas, q, c)
+        out[T_HF] = hull_due_to_fins(q0s, alphas, q, fin)
     if e[T_AXIAL] != 0.0:
-        out[T_AXIAL] = axial_drag(v_cv, vdf, q, c)
+        out[T_AXIAL] = axial_drag(v_cv, vdf, q, fin)
+    return q0s, vdf
 
 
 @njit(cache=True)
@@ -237,12 +241,13 @@ def quasi_static_q(v_cv, v_st, v_f, omega, g_hat, c):
     rows = np.zeros((N_ROWS, 6 + n2))
     Qfix = np.zeros(n2)
     if c.enabled[T_GRAV] != 0.0:
-        Qfix += gravity(g_hat, zero, c)[6:]
+        Qfix += gravity(g_hat, zero, c.inert)[6:]
     if c.enabled[T_BUOY] != 0.0:
-        Qfix += buoyancy(g_hat, zero, c)[6:]
+        Qfix += buoyancy(g_hat, zero, c.buoy)[6:]
+    e, am, visc, fin = c.enabled, c.am, c.visc, c.fin
     for _ in range(c.qs_maxiter):
         rows[:] = 0.0
-        _aero_terms(rows, v_cv, v_st, v_f, omega, q, zero, c)
+        _aero_terms(rows, v_cv, v_st, v_f, omega, q, zero, e, am, visc, fin)
         Q = Qfix.copy()
         for t in (T_POT, T_VISC, T_FINS, T_HF):
             Q += rows[t, 6:]
@@ -274,24 +279,25 @@ def term_forces(x, u, wind_e, c):
     else:
         q = zero
         qd = zero
-    v_cv, v_st, v_f = _air_relative(v0, R, wind_e, c)
+    v_cv, v_st, v_f = _air_relative(v0, R, wind_e, c.xv.shape[0], c.nF.shape[0])
     ok = True
     q_aero = q
     if c.variant == 2:
         q_aero, ok = quasi_static_q(v_cv, v_st, v_f, omega, g_hat, c)
     e = c.enabled
     if e[T_GRAV] != 0.0:
-        out[T_GRAV] = gravity(g_hat, q, c)
+        out[T_GRAV] = gravity(g_hat, q, c.inert)
     if e[T_BUOY] != 0.0:
-        out[T_BUOY] = buoyancy(g_hat, q, c)
+        out[T_BUOY] = buoyancy(g_hat, q, c.buoy)
     if e[T_THRUST] != 0.0:
-        out[T_THRUST] = thrust(u, q, c)
+        out[T_THRUST] = thrust(u, q, c.thr)
+    q0s, vdf = _aero_terms(out, v_cv, v_st, v_f, omega, q_aero, qd, e, c.am, c.visc, c.fin)
     if e[T_CTRL] != 0.0:
-        # q0 at each fin from its local velocity (Eq. 11) with the structural q of the variant
-        q0s, _, vdf = fin_incidence(v_f, omega, q, qd, c)
-        out[T_CTRL] = controls(u, q0s, vdf, q, c)
-    _aero_terms(out, v_cv, v_st, v_f, omega, q_aero, qd, c)
-    out[T_INERTIAL] = inertial(v0, omega, q, qd, c)
+        if c.variant == 2:
+            # q0 at each fin from its local velocity (Eq. 11) with the rigid-body q = 0
+            q0s, _, vdf = fin_incidence(v_f, omega, q, qd, c.fin)
+        out[T_CTRL] = controls(u, q0s, vdf, q, c.fin)
+    out[T_INERTIAL] = inertial(v0, omega, q, qd, c.inert)
     return out, q_aero, ok
 
 
@@ -324,26 +330,27 @@ def derivatives(x, u, gen, wind_e, c):
     if c.variant == 0:
         q = x[13:13 + n2]
         rhs[6:] -= mv(c.K, q)
-        M = system_mass_matrix(q, c)
+        M = system_mass_matrix(q, c.inert)
         if c.enabled[T_POT] != 0.0:
-            M += added_mass_matrix(q, c)
+            M += added_mass_matrix(q, c.am)
         acc = np.linalg.solve(M, rhs)
         xd[7:13] = acc[0:6]
         xd[13:13 + n2] = x[13 + n2:13 + 2 * n2]
         xd[13 + n2:13 + 2 * n2] = acc[6:n]
     else:
-        M = system_mass_matrix(np.zeros(n2), c)[0:6, 0:6]
+        M = system_mass_matrix(np.zeros(n2), c.inert)[0:6, 0:6]
         if c.enabled[T_POT] != 0.0:
-            M += added_mass_matrix(q_aero, c)[0:6, 0:6]
+            M += added_mass_matrix(q_aero, c.am)[0:6, 0:6]
         xd[7:13] = np.linalg.solve(M, rhs[0:6])
     return xd
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def derivatives_batch(X, U, GEN, WIND, c):
     """derivatives() for B airships at once: X (B, n), U (B, n_u), GEN (B, 6+2N),
-    WIND (B, n_wind, 3)."""
+    WIND (B, n_wind, 3). A serial loop in one compiled call: numba's parallel loops cannot
+    take the grouped constants (nested tuples of arrays) as arguments."""
     out = np.empty_like(X)
-    for b in prange(X.shape[0]):
+    for b in range(X.shape[0]):
         out[b] = derivatives(X[b], U[b], GEN[b], WIND[b], c)
     return out

@@ -34,7 +34,7 @@ def test_rest_with_aerodynamics_off(flex):
     c = flex._replace(enabled=np.array([1.0 if t in ("gravity", "buoyancy") else 0.0
                                         for t in TERMS]))
     # the file is neutral to 0.2 ppm (masses rounded to 0.1 kg); make it exact
-    c = c._replace(V=c.m / c.rho)
+    c = c._replace(V=c.m / c.rho).regroup()
     sim = Simulator(c)
     x_G, z_G = c.S0[0] / c.m, c.S0[2] / c.m
     x = sim.layout.state()
@@ -54,7 +54,7 @@ def _energy_momentum(c, x):
     lay = StateLayout(c.N, c.rT.shape[0])
     q = x[lay.q]
     w = np.concatenate([x[7:13], x[lay.qd]])
-    M = system_mass_matrix(q, c)
+    M = system_mass_matrix(q, c.inert)
     T = 0.5 * w @ M @ w + 0.5 * q @ c.K @ q
     P_b = (M @ w)[0:3]
     q0, q1, q2, q3 = x[3:7]
@@ -91,7 +91,8 @@ def test_rigid_equals_flexible_with_elastic_coordinates_held_at_zero(flex, rigid
     rows_f, _, _ = term_forces(x, u, wind, flex)
     rows_r, _, _ = term_forces(x, u, wind, rigid)
     np.testing.assert_allclose(rows_f, rows_r, rtol=1e-12, atol=1e-9)
-    M = (system_mass_matrix(np.zeros(4), flex) + added_mass_matrix(np.zeros(4), flex))[:6, :6]
+    M = (system_mass_matrix(np.zeros(4), flex.inert)
+         + added_mass_matrix(np.zeros(4), flex.am))[:6, :6]
     acc_held = np.linalg.solve(M, rows_f.sum(0)[:6])
     acc_rigid = derivatives(x, u, np.zeros(10), wind, rigid)[7:13]
     np.testing.assert_allclose(acc_rigid, acc_held, rtol=1e-10, atol=1e-12)

@@ -5,8 +5,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from airship_gym.model.kinematics import cross, displacement
-
 
 @njit(cache=True, inline="always")
 def axial_drag(v_rel_cv, vd_fins, q, c):
@@ -15,19 +13,27 @@ def axial_drag(v_rel_cv, vd_fins, q, c):
     u_d|u_d| e_x at its quarter-chord centre, moment (r(c/4) + u(c/4)) x F. Q = 0 (bending
     only)."""
     N = c.N
-    n2 = 2 * N
-    out = np.zeros(6 + n2)
+    out = np.zeros(6 + 2 * N)
     u = v_rel_cv[0]
-    F = np.array([-0.5 * c.rho * c.axial_H * u * np.abs(u), 0.0, 0.0])
-    uV = np.zeros(3)
-    for i in range(n2):
-        uV += q[i] * c.I_AS[i]
-    out[0:3] += F
-    out[3:6] += cross(uV, F)
+    Fx = -0.5 * c.rho * c.axial_H * u * np.abs(u)
+    uy = uz = 0.0
+    for i in range(2 * N):
+        uy += q[i] * c.I_AS[i, 1]
+        uz += q[i] * c.I_AS[i, 2]
+    My = uz * Fx
+    Mz = -uy * Fx
+    dy = dz = 0.0
+    for i in range(N):
+        dy += q[i] * c.psic4[i]
+        dz += q[N + i] * c.psic4[i]
+    kf = -0.5 * c.rho * c.fin_area * c.CDF0
     for k in range(c.nF.shape[0]):
-        vd = vd_fins[k]
-        Ff = np.array([-0.5 * c.rho * c.fin_area * c.CDF0 * vd[0] * np.abs(vd[0]), 0.0, 0.0])
-        arm = c.rc4[k] + displacement(c.psic4, q, c.d, N)
-        out[0:3] += Ff
-        out[3:6] += cross(arm, Ff)
+        ud = vd_fins[k, 0]
+        Ff = kf * ud * np.abs(ud)
+        Fx += Ff
+        My += (c.rc4[k, 2] + dz) * Ff
+        Mz += -(c.rc4[k, 1] + dy) * Ff
+    out[0] = Fx
+    out[4] = My
+    out[5] = Mz
     return out

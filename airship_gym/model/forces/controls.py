@@ -5,8 +5,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from airship_gym.model.kinematics import cross, displacement, dot
-
 
 @njit(cache=True, inline="always")
 def controls(u, q0s, vd_fins, q, c):
@@ -20,20 +18,28 @@ def controls(u, q0s, vd_fins, q, c):
     with q0 at the fin's quarter chord. M_delta = (r_delta + u(r_delta)) x F_delta and
     Q_delta,i = F_delta . Psi_i(r_delta) (Eq. 32)."""
     N = c.N
-    n2 = 2 * N
-    out = np.zeros(6 + n2)
+    out = np.zeros(6 + 2 * N)
+    dy = dz = 0.0
+    for i in range(N):
+        dy += q[i] * c.psid[i]
+        dz += q[N + i] * c.psid[i]
     for k in range(c.nF.shape[0]):
         delta = c.mix[k, 0] * u[0] + c.mix[k, 1] * u[1]
-        q0 = q0s[k]
-        vd = vd_fins[k]
-        speed = np.sqrt(dot(vd, vd))
-        ux = vd[0] / speed if speed > 0.0 else 0.0
-        F = q0 * c.fin_area * (c.dCL_ddelta * delta * c.nF[k]
-                               - c.dCD_flap * np.sin(delta) ** 2 * ux
-                               * np.array([1.0, 0.0, 0.0]))
-        arm = c.rd[k] + displacement(c.psid, q, c.d, N)
-        out[0:3] += F
-        out[3:6] += cross(arm, F)
-        for i in range(n2):
-            out[6 + i] += c.psid[i % N] * dot(F, c.d[i])
+        vx, vy, vz = vd_fins[k, 0], vd_fins[k, 1], vd_fins[k, 2]
+        speed = np.sqrt(vx * vx + vy * vy + vz * vz)
+        ux = vx / speed if speed > 0.0 else 0.0
+        qs = q0s[k] * c.fin_area
+        Fx = -qs * c.dCD_flap * np.sin(delta) ** 2 * ux
+        Fy = qs * c.dCL_ddelta * delta * c.nF[k, 1]
+        Fz = qs * c.dCL_ddelta * delta * c.nF[k, 2]
+        rx, ry, rz = c.rd[k, 0], c.rd[k, 1] + dy, c.rd[k, 2] + dz
+        out[0] += Fx
+        out[1] += Fy
+        out[2] += Fz
+        out[3] += ry * Fz - rz * Fy
+        out[4] += rz * Fx - rx * Fz
+        out[5] += rx * Fy - ry * Fx
+        for i in range(N):
+            out[6 + i] += c.psid[i] * Fy
+            out[6 + N + i] += c.psid[i] * Fz
     return out
