@@ -58,7 +58,7 @@ from airship_gym.model.forces.gravity_buoyancy import buoyancy, gravity
 from airship_gym.model.forces.hull_viscous import hull_viscous
 from airship_gym.model.forces.potential_flow import added_mass_matrix, potential_nonlinear
 from airship_gym.model.forces.thrust import thrust
-from airship_gym.model.kinematics import cross, dcm_body_to_ned, dot, mv
+from airship_gym.model.kinematics import dcm_body_to_ned, mv
 
 __all__ = ["derivatives", "derivatives_batch", "term_forces", "quasi_static_q",
            "system_mass_matrix", "inertial", "n_wind_points"]
@@ -140,50 +140,91 @@ def system_mass_matrix(q, c):
 
 @njit(cache=True, inline="always")
 def inertial(v0, omega, q, qd, c):
-    """[F_I, M_I, Q_I] of the module docstring (inertial velocity v0, not air-relative)."""
+    """[F_I, M_I, Q_I] of the module docstring (inertial velocity v0, not air-relative).
+    Scalar code for the 3-vectors (no temporaries)."""
     n2 = 2 * c.N
     out = np.zeros(6 + n2)
     S, J, H = _inertia_parts(q, c)
-    Sd = np.zeros(3)
+    wx, wy, wz = omega[0], omega[1], omega[2]
+    vx, vy, vz = v0[0], v0[1], v0[2]
+    sdx = sdy = sdz = 0.0
+    hqx = hqy = hqz = 0.0
     for i in range(n2):
-        for a in range(3):
-            Sd[a] += qd[i] * c.P[i, a]
-    Plin = c.m * v0 + cross(omega, S) + Sd
-    Hang = cross(S, v0) + mv(J, omega) + mv(H, qd)
-    Mq = mv(c.M33, q)
-    qMqd = dot(q, mv(c.M33, qd))
-    Jd = np.zeros((3, 3))
-    Cq = np.zeros(3)                      # sum_ij qd_i qd_j C_ij
+        sdx += qd[i] * c.P[i, 0]
+        sdy += qd[i] * c.P[i, 1]
+        sdz += qd[i] * c.P[i, 2]
+        hqx += H[0, i] * qd[i]
+        hqy += H[1, i] * qd[i]
+        hqz += H[2, i] * qd[i]
+    m = c.m
+    Sx, Sy, Sz = S[0], S[1], S[2]
+    # P_lin = m v0 + omega x S + S_dot
+    px = m * vx + (wy * Sz - wz * Sy) + sdx
+    py = m * vy + (wz * Sx - wx * Sz) + sdy
+    pz = m * vz + (wx * Sy - wy * Sx) + sdz
+    # H_ang = S x v0 + J omega + H qd
+    hx = (Sy * vz - Sz * vy) + J[0, 0] * wx + J[0, 1] * wy + J[0, 2] * wz + hqx
+    hy = (Sz * vx - Sx * vz) + J[1, 0] * wx + J[1, 1] * wy + J[1, 2] * wz + hqy
+    hz = (Sx * vy - Sy * vx) + J[2, 0] * wx + J[2, 1] * wy + J[2, 2] * wz + hqz
+    # J_dot omega and sum qd_i qd_k C_ik
+    jdx = jdy = jdz = 0.0
+    cqx = cqy = cqz = 0.0
+    qMqd = 0.0
+    w3 = (wx, wy, wz)
     for k in range(n2):
         for a in range(3):
+            row = 0.0
             for b in range(3):
-                Jd[a, b] += qd[k] * c.J1[k, a, b]
+                row += c.J1[k, a, b] * w3[b]
+            if a == 0:
+                jdx += qd[k] * row
+            elif a == 1:
+                jdy += qd[k] * row
+            else:
+                jdz += qd[k] * row
         for i in range(n2):
-            w = qd[i] * q[k] + q[i] * qd[k]
-            for a in range(3):
-                Cq[a] += qd[i] * qd[k] * c.C[i, k, a]
-                for b in range(3):
-                    Jd[a, b] -= w * c.E[i, k, a, b]
-    for a in range(3):
-        Jd[a, a] += 2.0 * qMqd
-    out[0:3] = -cross(omega, Plin) - cross(omega, Sd)
-    out[3:6] = (-cross(omega, Hang) - cross(v0, Plin) - cross(Sd, v0) - mv(Jd, omega) - Cq)
+            qMqd += q[i] * c.M33[i, k] * qd[k]
+            f = qd[i] * qd[k]
+            cqx += f * c.C[i, k, 0]
+            cqy += f * c.C[i, k, 1]
+            cqz += f * c.C[i, k, 2]
+            wgt = qd[i] * q[k] + q[i] * qd[k]
+            if c.G[i, k] != 0.0:
+                E = c.E[i, k]
+                jdx -= wgt * (E[0, 0] * wx + E[0, 1] * wy + E[0, 2] * wz)
+                jdy -= wgt * (E[1, 0] * wx + E[1, 1] * wy + E[1, 2] * wz)
+                jdz -= wgt * (E[2, 0] * wx + E[2, 1] * wy + E[2, 2] * wz)
+    jdx += 2.0 * qMqd * wx
+    jdy += 2.0 * qMqd * wy
+    jdz += 2.0 * qMqd * wz
+    # F_I = -omega x (P_lin + S_dot)
+    ax, ay, az = px + sdx, py + sdy, pz + sdz
+    out[0] = -(wy * az - wz * ay)
+    out[1] = -(wz * ax - wx * az)
+    out[2] = -(wx * ay - wy * ax)
+    # M_I = -omega x H_ang - v0 x P_lin - S_dot x v0 - J_dot omega - sum qd qd C
+    out[3] = (-(wy * hz - wz * hy) - (vy * pz - vz * py) - (sdy * vz - sdz * vy) - jdx - cqx)
+    out[4] = (-(wz * hx - wx * hz) - (vz * px - vx * pz) - (sdz * vx - sdx * vz) - jdy - cqy)
+    out[5] = (-(wx * hy - wy * hx) - (vx * py - vy * px) - (sdx * vy - sdy * vx) - jdz - cqz)
+    ww = wx * wx + wy * wy + wz * wz
     for k in range(n2):
-        # 1/2 omega^T dJ/dq_k omega with dJ/dq_k = J1_k + 2 (M33 q)_k 1 - sum_i q_i (E_ik + E_ki)
-        wJw = 2.0 * Mq[k] * dot(omega, omega)
+        Mq = 0.0
+        for i in range(n2):
+            Mq += c.M33[k, i] * q[i]
+        wJw = 2.0 * Mq * ww
         for a in range(3):
             for b in range(3):
                 dj = c.J1[k, a, b]
                 for i in range(n2):
-                    dj -= q[i] * (c.E[i, k, a, b] + c.E[k, i, a, b])
-                wJw += omega[a] * dj * omega[b]
+                    if c.G[i, k] != 0.0:
+                        dj -= q[i] * (c.E[i, k, a, b] + c.E[k, i, a, b])
+                wJw += w3[a] * dj * w3[b]
         cq = 0.0
         for j in range(n2):
-            cc = c.C[k, j]
-            cq += qd[j] * (omega[0] * cc[0] + omega[1] * cc[1] + omega[2] * cc[2])
-        pk = c.P[k]
-        wxp = cross(omega, pk)
-        out[6 + k] = dot(v0, wxp) + 0.5 * wJw + 2.0 * cq
+            cq += qd[j] * (wx * c.C[k, j, 0] + wy * c.C[k, j, 1] + wz * c.C[k, j, 2])
+        p0, p1, p2 = c.P[k, 0], c.P[k, 1], c.P[k, 2]
+        vwp = vx * (wy * p2 - wz * p1) + vy * (wz * p0 - wx * p2) + vz * (wx * p1 - wy * p0)
+        out[6 + k] = vwp + 0.5 * wJw + 2.0 * cq
     return out
 
 
@@ -260,7 +301,7 @@ def quasi_static_q(v_cv, v_st, v_f, omega, g_hat, c):
     return q, False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def term_forces(x, u, wind_e, c):
     """Every term's [F, M, Q] at state x, (10, 6+2N): rows in the order of constants.TERMS,
     then the inertial term. Also returns the elastic coordinates the aerodynamic terms used
@@ -301,6 +342,40 @@ def term_forces(x, u, wind_e, c):
     return out, q_aero, ok
 
 
+@njit(cache=True, inline="always")
+def solve_spd(A, b):
+    """Solve A x = b for a symmetric positive-definite A (Cholesky, in a copy; the mass matrix
+    M_sys + M_AT is SPD: it is the kinetic-energy matrix). Falls back to LU if A is not SPD."""
+    n = b.shape[0]
+    L = np.zeros((n, n))
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if s <= 0.0:
+            return np.linalg.solve(A, b)
+        d = np.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            t = A[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / d
+    y = np.empty(n)
+    for i in range(n):
+        t = b[i]
+        for k in range(i):
+            t -= L[i, k] * y[k]
+        y[i] = t / L[i, i]
+    x = np.empty(n)
+    for i in range(n - 1, -1, -1):
+        t = y[i]
+        for k in range(i + 1, n):
+            t -= L[k, i] * x[k]
+        x[i] = t / L[i, i]
+    return x
+
+
 @njit(cache=True)
 def derivatives(x, u, gen, wind_e, c):
     """x_dot of the state layout in :mod:`state` (Eq. 3 and the kinematics)."""
@@ -333,7 +408,7 @@ def derivatives(x, u, gen, wind_e, c):
         M = system_mass_matrix(q, c.inert)
         if c.enabled[T_POT] != 0.0:
             M += added_mass_matrix(q, c.am)
-        acc = np.linalg.solve(M, rhs)
+        acc = solve_spd(M, rhs)
         xd[7:13] = acc[0:6]
         xd[13:13 + n2] = x[13 + n2:13 + 2 * n2]
         xd[13 + n2:13 + 2 * n2] = acc[6:n]
@@ -341,7 +416,7 @@ def derivatives(x, u, gen, wind_e, c):
         M = system_mass_matrix(np.zeros(n2), c.inert)[0:6, 0:6]
         if c.enabled[T_POT] != 0.0:
             M += added_mass_matrix(q_aero, c.am)[0:6, 0:6]
-        xd[7:13] = np.linalg.solve(M, rhs[0:6])
+        xd[7:13] = solve_spd(M, rhs[0:6])
     return xd
 
 
