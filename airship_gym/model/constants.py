@@ -12,6 +12,7 @@ stations from eps_V to the tail, then one row per fin quarter-chord centre.
 
 from __future__ import annotations
 
+from collections import namedtuple
 from typing import NamedTuple
 
 import numpy as np
@@ -43,14 +44,18 @@ _GROUPS = {
             "dCL_ddelta", "dCD_flap", "axial_H", "I_AS"),
     "thr": ("N", "rT", "psiT"),
 }
-_GROUP_TYPES = {}
+# Module-level classes (numba's on-disk cache finds argument types by their import path).
+InertConstants = namedtuple("InertConstants", _GROUPS["inert"])
+AmConstants = namedtuple("AmConstants", _GROUPS["am"])
+BuoyConstants = namedtuple("BuoyConstants", _GROUPS["buoy"])
+ViscConstants = namedtuple("ViscConstants", _GROUPS["visc"])
+FinConstants = namedtuple("FinConstants", _GROUPS["fin"])
+ThrConstants = namedtuple("ThrConstants", _GROUPS["thr"])
+_GROUP_TYPES = {"inert": InertConstants, "am": AmConstants, "buoy": BuoyConstants,
+                "visc": ViscConstants, "fin": FinConstants, "thr": ThrConstants}
 
 
 def _group_type(name: str):
-    from collections import namedtuple
-
-    if name not in _GROUP_TYPES:
-        _GROUP_TYPES[name] = namedtuple(f"{name.capitalize()}Constants", _GROUPS[name])
     return _GROUP_TYPES[name]
 
 
