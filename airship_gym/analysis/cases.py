@@ -104,42 +104,33 @@ def plot_cases(results: list[CaseResult], out_dir: str | Path) -> list[Path]:
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    paths = []
     case = results[0].case
     rigid_panels, elastic = _LAYOUT[case]
     fig_no = {"elevator-step": (9, 10), "rudder-step": (11, 12)}[case]
-    fig, axes = plt.subplots(2, 3, figsize=(10, 5.2), dpi=90, sharex=True)
-    for ax, (col, label, scale) in zip(axes.ravel(), rigid_panels, strict=True):
-        for r in results:
-            ax.plot(r.col("t"), r.col(col) * scale, label=r.model, lw=1.2)
-        ax.set_ylabel(label, fontsize=8)
-        ax.tick_params(labelsize=7)
-    for ax in axes[1]:
-        ax.set_xlabel("t [s]", fontsize=8)
-    axes[0, 0].legend(fontsize=7)
-    fig.suptitle(f"{case}: rigid-body velocities and aerodynamic loads (cf. Fig. {fig_no[0]})",
-                 fontsize=9)
-    fig.tight_layout()
-    p = out_dir / f"{case}_rigid_body.png"
-    fig.savefig(p)
-    plt.close(fig)
-    paths.append(p)
-    flex = [r for r in results if r.model != "rigid"]
-    if flex:
-        fig, axes = plt.subplots(2, 2, figsize=(8, 4.6), dpi=90, sharex=True)
-        for ax, col in zip(axes.ravel(), elastic, strict=True):
-            for r in flex:
-                ax.plot(r.col("t"), r.col(col), label=r.model, lw=1.0)
-            ax.set_ylabel(col, fontsize=8)
+
+    def figure(runs, panels, shape, size, title, name):
+        fig, axes = plt.subplots(*shape, figsize=size, dpi=90, sharex=True)
+        for ax, (col, label, scale) in zip(axes.ravel(), panels, strict=True):
+            for r in runs:
+                ax.plot(r.col("t"), r.col(col) * scale, label=r.model, lw=1.1)
+            ax.set_ylabel(label, fontsize=8)
             ax.tick_params(labelsize=7)
-        for ax in axes[1]:
+        for ax in axes[-1]:
             ax.set_xlabel("t [s]", fontsize=8)
         axes[0, 0].legend(fontsize=7)
-        fig.suptitle(f"{case}: generalised coordinates and rates (cf. Fig. {fig_no[1]})",
-                     fontsize=9)
+        fig.suptitle(f"{case}: {title}", fontsize=9)
         fig.tight_layout()
-        p = out_dir / f"{case}_elastic.png"
-        fig.savefig(p)
+        path = out_dir / f"{case}_{name}.png"
+        fig.savefig(path)
         plt.close(fig)
-        paths.append(p)
+        return path
+
+    paths = [figure(results, rigid_panels, (2, 3), (10, 5.2),
+                    f"rigid-body velocities and aerodynamic loads (cf. Fig. {fig_no[0]})",
+                    "rigid_body")]
+    flex = [r for r in results if r.model != "rigid"]
+    if flex:
+        paths.append(figure(flex, [(c, c, 1.0) for c in elastic], (2, 2), (8, 4.6),
+                            f"generalised coordinates and rates (cf. Fig. {fig_no[1]})",
+                            "elastic"))
     return paths
