@@ -73,18 +73,6 @@ def n_wind_points(c) -> int:
 
 
 @njit(cache=True, inline="always")
-def _skew(a):
-    S = np.zeros((3, 3))
-    S[0, 1] = -a[2]
-    S[0, 2] = a[1]
-    S[1, 0] = a[2]
-    S[1, 2] = -a[0]
-    S[2, 0] = -a[1]
-    S[2, 1] = a[0]
-    return S
-
-
-@njit(cache=True, inline="always")
 def _inertia_parts(q, c):
     """S(q), J(q), H(q) (3, 2N) of the module docstring (explicit loops: no temporaries)."""
     n2 = 2 * c.N

@@ -1,11 +1,14 @@
-"""Small compiled helpers: cross products, rotations, the local velocity of Eq. (11)."""
+"""Small compiled helpers: cross products, rotations, small matrix-vector products.
+
+The local velocity of Eq. (11) is written out in scalars where it is used (hull_viscous,
+fins.fin_incidence), to avoid temporaries in the hot loops."""
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
-__all__ = ["cross", "dcm_body_to_ned", "local_velocity", "displacement"]
+__all__ = ["cross", "dcm_body_to_ned", "mv", "dot"]
 
 
 @njit(cache=True, inline="always")
@@ -33,30 +36,6 @@ def dcm_body_to_ned(qt):
     R[2, 1] = 2 * (q2 * q3 + q0 * q1)
     R[2, 2] = 1 - 2 * (q1 * q1 + q2 * q2)
     return R
-
-
-@njit(cache=True, inline="always")
-def displacement(psi, q, d, N):
-    """u = sum_i q_i Psi_i at one station with scalar shapes psi (N,), (3,)."""
-    u = np.zeros(3)
-    for i in range(2 * N):
-        u += q[i] * psi[i % N] * d[i]
-    return u
-
-
-@njit(cache=True, inline="always")
-def local_velocity(v_rel, omega, r, psi, dpsi, q, qd, d, N):
-    """Eq. (11): v_d = v0 + omega x r + sum qd_i Psi_i - u0 sum q_i Psi'_i, (3,).
-
-    ``v_rel`` is the body velocity relative to the local air (wind already removed), ``r`` the
-    point on the undeformed body, ``psi``/``dpsi`` the scalar shapes and slopes (d/dx) there.
-    The slope term uses the instantaneous relative forward speed u0 (paper-notes.md).
-    """
-    v = v_rel + cross(omega, r)
-    u0 = v_rel[0]
-    for i in range(2 * N):
-        v += (qd[i] * psi[i % N] - u0 * q[i] * dpsi[i % N]) * d[i]
-    return v
 
 
 @njit(cache=True, inline="always")
