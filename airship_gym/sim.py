@@ -104,12 +104,12 @@ class Simulator:
         if u.shape != shape_u:
             raise SimulationError(f"input must have shape {shape_u} ({lay.input_names()}), "
                                   f"got {u.shape}")
-        for name, arr, names in (("state", x, lay.names()), ("input", u, lay.input_names())):
+        for name, arr, names in (("state", x, lay.names), ("input", u, lay.input_names)):
             bad = ~np.isfinite(arr)
-            if bad.any():
+            if bad.any():   # names are built only here, not on every step
                 idx = np.argwhere(bad)[0]
                 raise SimulationError(f"{name} has a non-finite value: "
-                                      f"{names[idx[-1]]} = {arr[tuple(idx)]}")
+                                      f"{names()[idx[-1]]} = {arr[tuple(idx)]}")
         if gen is None:
             gen = np.broadcast_to(self._zero_gen, (nb, self._zero_gen.size)) if batch \
                 else self._zero_gen

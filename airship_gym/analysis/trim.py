@@ -101,7 +101,9 @@ def trim_level(sim: Simulator, airspeed: float, tol: float = 1e-7) -> Trim:
         a = _accelerations(sim, x, u, zero_gen)
         r = [a[0], a[2], a[4]]                       # u_dot, w_dot, q_dot (pitch)
         if flex:
-            # vertical elastic accelerations (qdd of modes N..2N-1)
+            # vertical elastic accelerations (qdd of modes N..2N-1), scaled by 1e-2 so that
+            # their magnitude (K q ~ 1e2-1e3 per unit q) is comparable with the rigid-body
+            # residuals for least_squares; the acceptance test below is on the unscaled values
             r += list(a[6 + 2 * N + N: 6 + 4 * N] * 1e-2)
         return np.array(r)
 
