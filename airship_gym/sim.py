@@ -8,7 +8,7 @@ No reward, no observation: that is the environment layer's job.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from airship_gym.integrators import rk4_combine
 from airship_gym.model.constants import TERMS, ModelConstants, build, in_air_max_frequency
@@ -45,12 +45,13 @@ def _substeps(x, u, gen, wind, c, dt, n):
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _substeps_batch(X, U, GEN, WIND, c, dt, n):
-    """All B airships through _substeps in one compiled call (serial: numba's parallel loops
-    cannot take the grouped constants, nested tuples of arrays, as arguments)."""
+    """All B airships through _substeps in one compiled call, spread over numba's threads
+    (``NUMBA_NUM_THREADS``, default: every core). Each airship is independent, so the result
+    equals B single steps exactly (tested)."""
     out = np.empty_like(X)
-    for b in range(X.shape[0]):
+    for b in prange(X.shape[0]):
         out[b] = _substeps(X[b].copy(), U[b], GEN[b], WIND[b], c, dt, n)
     return out
 
@@ -69,6 +70,9 @@ class Simulator:
                  variant: str = "flexible", n_modes: int = 2, terms=None,
                  dt: float = DEFAULT_DT, control_dt: float = 0.1):
         self.c = constants if constants is not None else build(ship, variant, n_modes, terms)
+        if not np.array_equal(self.c.pk, self.c.packed()):
+            raise SimulationError("the constants' buffer pk does not match their fields (changed "
+                                  "with _replace?): use constants.replace(...), which repacks")
         self.layout = StateLayout(self.c.N, self.c.rT.shape[0])
         if not (np.isfinite(dt) and dt > 0):
             raise SimulationError(f"dt must be a positive number of seconds, got {dt!r}")
@@ -137,18 +141,18 @@ class Simulator:
     # ------------------------------------------------------------------ physics
     def derivatives(self, x, u, gen=None, wind=None) -> np.ndarray:
         x, u, gen, wind = self._check(x, u, gen, wind)
-        return derivatives(x, u, gen, wind, self.c)
+        return derivatives(x, u, gen, wind, self.c.pk)
 
     def step(self, x, u, wind=None, gen=None) -> np.ndarray:
         """Advance one control interval; returns the new state."""
         x, u, gen, wind = self._check(x, u, gen, wind)
-        return self._check_result(_substeps(x.copy(), u, gen, wind, self.c, self.dt,
+        return self._check_result(_substeps(x.copy(), u, gen, wind, self.c.pk, self.dt,
                                             self.substeps))
 
     def step_batch(self, X, U, WIND=None, GEN=None) -> np.ndarray:
         """Advance B airships one control interval: X (B, n), U (B, n_u)."""
         X, U, GEN, WIND = self._check(X, U, GEN, WIND, batch=True)
-        return self._check_result(_substeps_batch(X, U, GEN, WIND, self.c, self.dt,
+        return self._check_result(_substeps_batch(X, U, GEN, WIND, self.c.pk, self.dt,
                                                   self.substeps))
 
     def force_breakdown(self, x, u, wind=None) -> dict[str, np.ndarray]:
@@ -156,7 +160,7 @@ class Simulator:
         "inertial" and "elastic" (-K q); "q_aero" holds the elastic coordinates the
         aerodynamic terms used (q_s for the quasi-static variant)."""
         x, u, gen, wind = self._check(x, u, None, wind)
-        rows, q_aero, ok = term_forces(x, u, wind, self.c)
+        rows, q_aero, ok = term_forces(x, u, wind, self.c.pk)
         out = {name: rows[i].copy() for i, name in enumerate(TERMS)}
         out["inertial"] = rows[len(TERMS)].copy()
         el = np.zeros(6 + 2 * self.c.N)

@@ -63,7 +63,7 @@ def bench_model(variant: str, repeats: int) -> dict:
     out = {}
     n_eval = 20000
     out["derivative_evals_per_s"] = _median_rate(
-        lambda: _eval_loop(tr.x, u, tr.gen, sim._zero_wind, c, n_eval), n_eval, repeats)[0]
+        lambda: _eval_loop(tr.x, u, tr.gen, sim._zero_wind, c.pk, n_eval), n_eval, repeats)[0]
     n_steps = 300
 
     def single():

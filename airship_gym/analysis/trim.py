@@ -44,13 +44,13 @@ def static_deformation(sim: Simulator, x: np.ndarray | None = None) -> np.ndarra
         return np.zeros(2 * c.N)
     lay = sim.layout
     x = lay.state() if x is None else np.asarray(x, dtype=float)
-    rows, _, _ = term_forces(x, np.zeros(lay.n_u), sim._zero_wind, c)
+    rows, _, _ = term_forces(x, np.zeros(lay.n_u), sim._zero_wind, c.pk)
     Q = rows[0, 6:] + rows[1, 6:]
     return np.linalg.solve(c.K, Q)
 
 
 def _accelerations(sim, x, u, gen):
-    return derivatives(x, u, gen, sim._zero_wind, sim.c)[7:]
+    return derivatives(x, u, gen, sim._zero_wind, sim.c.pk)[7:]
 
 
 def trim_generalised(sim: Simulator, airspeed: float) -> Trim:
@@ -61,7 +61,7 @@ def trim_generalised(sim: Simulator, airspeed: float) -> Trim:
     qbar = static_deformation(sim)
     x = lay.state(v_b=(airspeed, 0.0, 0.0), q=qbar)
     u = np.zeros(lay.n_u)
-    rows, _, _ = term_forces(x, u, sim._zero_wind, c)
+    rows, _, _ = term_forces(x, u, sim._zero_wind, c.pk)
     rhs = rows.sum(axis=0)
     if c.variant == 0:
         rhs[6:] -= c.K @ qbar

@@ -1,7 +1,8 @@
 """Everything state-independent, computed once: ``build(ship, variant, n_modes) -> ModelConstants``.
 
-``ModelConstants`` is a NamedTuple of float64 arrays and numbers, so the compiled right-hand
-side (:mod:`dynamics`) takes it as one argument. Shape functions are stored as scalar shapes
+``ModelConstants`` is a NamedTuple of float64 arrays and numbers for Python users; the compiled
+right-hand side (:mod:`dynamics`) reads the same numbers from one flat buffer ``c.pk``
+(:mod:`packed`, which says why). Shape functions are stored as scalar shapes
 psi_i at the points where the forces act; the 3-vector Psi_i = psi_{i mod N} d_i with the
 direction d_i of :func:`structure.shape_directions`.
 
@@ -12,13 +13,13 @@ stations from eps_V to the tail, then one row per fin quarter-chord centre.
 
 from __future__ import annotations
 
-from collections import namedtuple
 from typing import NamedTuple
 
 import numpy as np
 
 from airship_gym.model.added_mass import added_mass, spheroid_added_mass
 from airship_gym.model.geometry import Geometry
+from airship_gym.model.packed import pack
 from airship_gym.model.structure import beam_modes, mass_cloud, modal_integrals
 from airship_gym.params.io import load_airship
 from airship_gym.params.schema import Airship
@@ -28,35 +29,6 @@ __all__ = ["ModelConstants", "build", "TERMS", "VARIANTS", "in_air_max_frequency
 VARIANTS = ("flexible", "rigid", "quasi_static")
 TERMS = ("gravity", "buoyancy", "thrust", "potential", "viscous", "fins", "hull_fins", "axial",
          "controls")
-
-
-# Sub-tuples handed to the compiled force terms. Passing a tuple to a compiled function costs
-# one reference-count update per array in it (measured: ~0.65 us for the whole set), so each
-# term receives only the group it needs; the field names are those of ModelConstants.
-_GROUPS = {
-    "inert": ("N", "m", "g", "S0", "J0", "P", "A", "J1", "E", "H0", "C", "G", "d", "M33"),
-    "am": ("N", "M_rr", "M_rq", "M_qq", "M_rs", "M_qs", "M_ss", "Mrr11", "Mrr12", "Mrr21",
-           "Mrr22", "Mrq1", "Mrq2", "Mrs1", "Mrs2", "M_sq", "M_sr"),
-    "buoy": ("N", "rho", "g", "V", "I_AS"),
-    "visc": ("N", "rho", "xv", "wv", "dSv", "Rv", "psiv", "dpsiv", "k21", "etaCDC"),
-    "fin": ("N", "rho", "nF", "rc4", "psic4", "dpsic4", "fin_lift", "fin_x1", "fin_s1", "I_F",
-            "lift_ratio", "fin_area", "CDF0", "hf0", "hf1", "I_HF", "mix", "rd", "psid",
-            "dCL_ddelta", "dCD_flap", "axial_H", "I_AS"),
-    "thr": ("N", "rT", "psiT"),
-}
-# Module-level classes (numba's on-disk cache finds argument types by their import path).
-InertConstants = namedtuple("InertConstants", _GROUPS["inert"])
-AmConstants = namedtuple("AmConstants", _GROUPS["am"])
-BuoyConstants = namedtuple("BuoyConstants", _GROUPS["buoy"])
-ViscConstants = namedtuple("ViscConstants", _GROUPS["visc"])
-FinConstants = namedtuple("FinConstants", _GROUPS["fin"])
-ThrConstants = namedtuple("ThrConstants", _GROUPS["thr"])
-_GROUP_TYPES = {"inert": InertConstants, "am": AmConstants, "buoy": BuoyConstants,
-                "visc": ViscConstants, "fin": FinConstants, "thr": ThrConstants}
-
-
-def _group_type(name: str):
-    return _GROUP_TYPES[name]
 
 
 class ModelConstants(NamedTuple):
@@ -89,16 +61,6 @@ class ModelConstants(NamedTuple):
     M_rs: np.ndarray        # (6, 2N)
     M_qs: np.ndarray        # (2N, 2N)
     M_ss: np.ndarray        # (2N, 2N)
-    Mrr11: np.ndarray       # (3, 3) blocks of M_rr, M_rq, M_rs (Eq. 15), contiguous copies
-    Mrr12: np.ndarray
-    Mrr21: np.ndarray
-    Mrr22: np.ndarray
-    Mrq1: np.ndarray        # (3, 2N)
-    Mrq2: np.ndarray
-    Mrs1: np.ndarray
-    Mrs2: np.ndarray
-    M_sq: np.ndarray        # (2N, 2N) M_qs^T
-    M_sr: np.ndarray        # (2N, 6) M_rs^T
     ### Aerostatics
     I_AS: np.ndarray        # (2N, 3) Eq. (7)
     ### Hull viscous (Eqs. 21-24), stations from eps_V to the tail
@@ -143,19 +105,23 @@ class ModelConstants(NamedTuple):
     ### Quasi-static solve (Eq. 34)
     qs_tol: float
     qs_maxiter: int
-    ### Groups for the compiled terms (same arrays, no copies): see _GROUPS
-    inert: tuple = ()
-    am: tuple = ()
-    buoy: tuple = ()
-    visc: tuple = ()
-    fin: tuple = ()
-    thr: tuple = ()
+    ### Everything above that the compiled code reads, in one buffer (:mod:`packed`)
+    pk: np.ndarray = np.zeros(0)
 
-    def regroup(self) -> ModelConstants:
-        """Rebuild the groups after ``_replace`` of a field they hold."""
+    def replace(self, **fields) -> ModelConstants:
+        """A copy with some fields changed and ``pk`` rebuilt (use this, not ``_replace``:
+        :class:`Simulator` refuses constants whose ``pk`` no longer matches their fields)."""
+        return self._replace(**fields).repack()
+
+    def repack(self) -> ModelConstants:
+        """Rebuild ``pk`` from the fields."""
+        return self._replace(pk=self.packed())
+
+    def packed(self) -> np.ndarray:
+        """The buffer ``pk`` these fields give."""
         d = self._asdict()
-        return self._replace(**{g: _group_type(g)(*(d[f] for f in fields))
-                                for g, fields in _GROUPS.items()})
+        d["n_v"], d["n_f"], d["n_t"] = self.xv.shape[0], self.nF.shape[0], self.rT.shape[0]
+        return pack(d)
 
 
 def in_air_max_frequency(c: ModelConstants) -> float:
@@ -234,9 +200,6 @@ def build(ship: Airship | str = "skyship500", variant: str = "flexible", n_modes
         K=arr(ints.K),
         M_rr=arr(am.M_rr), M_rq=arr(am.M_rq), M_qq=arr(am.M_qq), M_rs=arr(am.M_rs),
         M_qs=arr(am.M_qs), M_ss=arr(am.M_ss),
-        Mrr11=arr(am.M_rr[:3, :3]), Mrr12=arr(am.M_rr[:3, 3:]), Mrr21=arr(am.M_rr[3:, :3]),
-        Mrr22=arr(am.M_rr[3:, 3:]), Mrq1=arr(am.M_rq[:3]), Mrq2=arr(am.M_rq[3:]),
-        Mrs1=arr(am.M_rs[:3]), Mrs2=arr(am.M_rs[3:]), M_sq=arr(am.M_qs.T), M_sr=arr(am.M_rs.T),
         I_AS=arr(ints.I_AS),
         xv=geom.x_of(ev), wv=st.w[visc], dSv=hull.area_slope(ev), Rv=hull.radius(ev),
         psiv=arr(modes.psi(ev)), dpsiv=arr(modes.psi(ev, deriv=1, wrt="x")),
@@ -258,4 +221,4 @@ def build(ship: Airship | str = "skyship500", variant: str = "flexible", n_modes
         max_thrust=np.array([t.max_thrust for t in ship.thrusters], dtype=float),
         max_vector=np.deg2rad([t.max_vector_angle_deg for t in ship.thrusters]).astype(float),
         qs_tol=1e-10, qs_maxiter=60,
-    ).regroup()
+    ).repack()

@@ -41,6 +41,7 @@ with every external force off the energy T + 1/2 q^T K q and the inertial moment
   (potential flow, viscous, fins, hull due to fins, axial drag) at the static deformation q_s
   of Eq. (34), solved at every evaluation (:func:`quasi_static_q`), with qd = 0.
 
+``c`` in the compiled functions is the constant buffer ``ModelConstants.pk`` (:mod:`packed`).
 ``gen`` (6 + 2N) is a generalised control input added to the right-hand side (the paper's trim
 input F_C, M_C, Q_C of Sec. IV.C); zeros otherwise. ``wind_e`` (n_wind, 3) is the wind
 velocity (NED) at the points listed in :mod:`constants`.
@@ -49,19 +50,38 @@ velocity (NED) at the points listed in :mod:`constants`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from airship_gym.model.forces.axial_drag import axial_drag
 from airship_gym.model.forces.controls import controls
 from airship_gym.model.forces.fins import fin_incidence, fins, hull_due_to_fins
 from airship_gym.model.forces.gravity_buoyancy import buoyancy, gravity
 from airship_gym.model.forces.hull_viscous import hull_viscous
-from airship_gym.model.forces.potential_flow import added_mass_matrix, potential_nonlinear
+from airship_gym.model.forces.potential_flow import add_added_mass_matrix, potential_nonlinear
 from airship_gym.model.forces.thrust import thrust
-from airship_gym.model.kinematics import dcm_body_to_ned, mv
+from airship_gym.model.kinematics import dcm_body_to_ned
+from airship_gym.model.packed import (
+    MASS,
+    N_MODES,
+    O_C,
+    O_E,
+    O_ENABLED,
+    O_G,
+    O_H0,
+    O_J0,
+    O_J1,
+    O_K,
+    O_M33,
+    O_M_SS,
+    O_P,
+    O_S0,
+    QS_MAXITER,
+    QS_TOL,
+    VARIANT,
+)
 
 __all__ = ["derivatives", "derivatives_batch", "term_forces", "quasi_static_q",
-           "system_mass_matrix", "inertial", "n_wind_points"]
+           "system_mass_matrix", "inertial", "inertia_parts", "solve_spd", "n_wind_points"]
 
 # rows of term_forces: TERMS of constants.py, then the inertial term
 T_GRAV, T_BUOY, T_THRUST, T_POT, T_VISC, T_FINS, T_HF, T_AXIAL, T_CTRL, T_INERTIAL = range(10)
@@ -73,187 +93,211 @@ def n_wind_points(c) -> int:
 
 
 @njit(cache=True, inline="always")
-def _inertia_parts(q, c):
-    """S(q), J(q), H(q) (3, 2N) of the module docstring (explicit loops: no temporaries)."""
-    n2 = 2 * c.N
-    S = c.S0.copy()
-    J = c.J0.copy()
-    H = np.empty((3, n2))
+def inertia_parts(q, c):
+    """S(q), J(q), H(q) of the module docstring in one array ``ip`` (12 + 6N,):
+    S = ip[0:3], J[a, b] = ip[3 + 3a + b], H[a, k] = ip[12 + 2N a + k].
+    Constants: S0 (3,), J0 (3, 3), P, H0 (2N, 3), J1 (2N, 3, 3), C (2N, 2N, 3),
+    E (2N, 2N, 3, 3), M33 (2N, 2N)."""
+    n2 = 2 * int(c[N_MODES])
+    oS, oJ0, oP, oH0 = int(c[O_S0]), int(c[O_J0]), int(c[O_P]), int(c[O_H0])
+    oJ1, oC, oE, oM = int(c[O_J1]), int(c[O_C]), int(c[O_E]), int(c[O_M33])
+    ip = np.empty(12 + 3 * n2)
+    for a in range(3):
+        ip[a] = c[oS + a]
+    for a in range(9):
+        ip[3 + a] = c[oJ0 + a]
     qMq = 0.0
     for i in range(n2):
         for k in range(n2):
-            qMq += q[i] * c.M33[i, k] * q[k]
+            qMq += q[i] * c[oM + n2 * i + k] * q[k]
     for k in range(n2):
         qk = q[k]
         for a in range(3):
-            S[a] += qk * c.P[k, a]
-            H[a, k] = c.H0[k, a]
-            for b in range(3):
-                J[a, b] += qk * c.J1[k, a, b]
+            ip[a] += qk * c[oP + 3 * k + a]
+            h = c[oH0 + 3 * k + a]
+            for i in range(n2):
+                h += q[i] * c[oC + 3 * (n2 * i + k) + a]
+            ip[12 + n2 * a + k] = h
+        for ab in range(9):
+            ip[3 + ab] += qk * c[oJ1 + 9 * k + ab]
         for i in range(n2):
-            qi = q[i]
-            for a in range(3):
-                H[a, k] += qi * c.C[i, k, a]
-                for b in range(3):
-                    J[a, b] -= qi * qk * c.E[i, k, a, b]
+            f = q[i] * qk
+            if f != 0.0:
+                for ab in range(9):
+                    ip[3 + ab] -= f * c[oE + 9 * (n2 * i + k) + ab]
     for a in range(3):
-        J[a, a] += qMq
-    return S, J, H
+        ip[3 + 4 * a] += qMq
+    return ip
 
 
 @njit(cache=True, inline="always")
-def system_mass_matrix(q, c):
-    """M_sys(q), (6+2N, 6+2N) (module docstring)."""
-    n2 = 2 * c.N
-    n = 6 + n2
-    S, J, H = _inertia_parts(q, c)
-    M = np.zeros((n, n))
+def _fill_mass_matrix(M, ip, c):
+    """M = M_sys(q) (6+2N, 6+2N) of the module docstring, from ``ip`` of inertia_parts."""
+    n2 = 2 * int(c[N_MODES])
+    oP, oM = int(c[O_P]), int(c[O_M33])
+    m = c[MASS]
+    M[:] = 0.0
     for a in range(3):
-        M[a, a] = c.m
+        M[a, a] = m
         for b in range(3):
-            M[3 + a, 3 + b] = J[a, b]
+            M[3 + a, 3 + b] = ip[3 + 3 * a + b]
         for k in range(n2):
-            M[3 + a, 6 + k] = H[a, k]
-            M[6 + k, 3 + a] = H[a, k]
-            M[a, 6 + k] = c.P[k, a]
-            M[6 + k, a] = c.P[k, a]
+            M[3 + a, 6 + k] = ip[12 + n2 * a + k]
+            M[6 + k, 3 + a] = ip[12 + n2 * a + k]
+            M[a, 6 + k] = c[oP + 3 * k + a]
+            M[6 + k, a] = c[oP + 3 * k + a]
+    S0, S1, S2 = ip[0], ip[1], ip[2]
     # -S~ in the (v0, omega) block, S~ in (omega, v0)
-    M[0, 4], M[0, 5], M[1, 3], M[1, 5], M[2, 3], M[2, 4] = S[2], -S[1], -S[2], S[0], S[1], -S[0]
-    M[4, 0], M[5, 0], M[3, 1], M[5, 1], M[3, 2], M[4, 2] = S[2], -S[1], -S[2], S[0], S[1], -S[0]
+    M[0, 4], M[0, 5], M[1, 3], M[1, 5], M[2, 3], M[2, 4] = S2, -S1, -S2, S0, S1, -S0
+    M[4, 0], M[5, 0], M[3, 1], M[5, 1], M[3, 2], M[4, 2] = S2, -S1, -S2, S0, S1, -S0
     for i in range(n2):
         for k in range(n2):
-            M[6 + i, 6 + k] = c.M33[i, k]
+            M[6 + i, 6 + k] = c[oM + n2 * i + k]
+
+
+@njit(cache=True)
+def system_mass_matrix(q, c):
+    """M_sys(q), (6+2N, 6+2N) (module docstring)."""
+    n = 6 + 2 * int(c[N_MODES])
+    M = np.empty((n, n))
+    _fill_mass_matrix(M, inertia_parts(q, c), c)
     return M
 
 
 @njit(cache=True, inline="always")
-def inertial(v0, omega, q, qd, c):
-    """[F_I, M_I, Q_I] of the module docstring (inertial velocity v0, not air-relative).
-    Scalar code for the 3-vectors (no temporaries)."""
-    n2 = 2 * c.N
-    out = np.zeros(6 + n2)
-    S, J, H = _inertia_parts(q, c)
+def _inertial(out, row, v0, omega, q, qd, ip, c):
+    """[F_I, M_I, Q_I] of the module docstring (inertial velocity v0, not air-relative) into
+    out[row]; ``ip`` from inertia_parts(q). Scalar code for the 3-vectors."""
+    n2 = 2 * int(c[N_MODES])
+    oP, oJ1, oC, oE, oG, oM = (int(c[O_P]), int(c[O_J1]), int(c[O_C]), int(c[O_E]),
+                               int(c[O_G]), int(c[O_M33]))
     wx, wy, wz = omega[0], omega[1], omega[2]
     vx, vy, vz = v0[0], v0[1], v0[2]
+    w3 = (wx, wy, wz)
     sdx = sdy = sdz = 0.0
     hqx = hqy = hqz = 0.0
     for i in range(n2):
-        sdx += qd[i] * c.P[i, 0]
-        sdy += qd[i] * c.P[i, 1]
-        sdz += qd[i] * c.P[i, 2]
-        hqx += H[0, i] * qd[i]
-        hqy += H[1, i] * qd[i]
-        hqz += H[2, i] * qd[i]
-    m = c.m
-    Sx, Sy, Sz = S[0], S[1], S[2]
+        sdx += qd[i] * c[oP + 3 * i]
+        sdy += qd[i] * c[oP + 3 * i + 1]
+        sdz += qd[i] * c[oP + 3 * i + 2]
+        hqx += ip[12 + i] * qd[i]
+        hqy += ip[12 + n2 + i] * qd[i]
+        hqz += ip[12 + 2 * n2 + i] * qd[i]
+    m = c[MASS]
+    Sx, Sy, Sz = ip[0], ip[1], ip[2]
+    J00, J01, J02, J10, J11, J12, J20, J21, J22 = (ip[3], ip[4], ip[5], ip[6], ip[7], ip[8],
+                                                   ip[9], ip[10], ip[11])
     # P_lin = m v0 + omega x S + S_dot
     px = m * vx + (wy * Sz - wz * Sy) + sdx
     py = m * vy + (wz * Sx - wx * Sz) + sdy
     pz = m * vz + (wx * Sy - wy * Sx) + sdz
     # H_ang = S x v0 + J omega + H qd
-    hx = (Sy * vz - Sz * vy) + J[0, 0] * wx + J[0, 1] * wy + J[0, 2] * wz + hqx
-    hy = (Sz * vx - Sx * vz) + J[1, 0] * wx + J[1, 1] * wy + J[1, 2] * wz + hqy
-    hz = (Sx * vy - Sy * vx) + J[2, 0] * wx + J[2, 1] * wy + J[2, 2] * wz + hqz
+    hx = (Sy * vz - Sz * vy) + J00 * wx + J01 * wy + J02 * wz + hqx
+    hy = (Sz * vx - Sx * vz) + J10 * wx + J11 * wy + J12 * wz + hqy
+    hz = (Sx * vy - Sy * vx) + J20 * wx + J21 * wy + J22 * wz + hqz
     # J_dot omega and sum qd_i qd_k C_ik
     jdx = jdy = jdz = 0.0
     cqx = cqy = cqz = 0.0
     qMqd = 0.0
-    w3 = (wx, wy, wz)
     for k in range(n2):
-        for a in range(3):
-            row = 0.0
-            for b in range(3):
-                row += c.J1[k, a, b] * w3[b]
-            if a == 0:
-                jdx += qd[k] * row
-            elif a == 1:
-                jdy += qd[k] * row
-            else:
-                jdz += qd[k] * row
+        o1 = oJ1 + 9 * k
+        jdx += qd[k] * (c[o1] * wx + c[o1 + 1] * wy + c[o1 + 2] * wz)
+        jdy += qd[k] * (c[o1 + 3] * wx + c[o1 + 4] * wy + c[o1 + 5] * wz)
+        jdz += qd[k] * (c[o1 + 6] * wx + c[o1 + 7] * wy + c[o1 + 8] * wz)
         for i in range(n2):
-            qMqd += q[i] * c.M33[i, k] * qd[k]
+            qMqd += q[i] * c[oM + n2 * i + k] * qd[k]
             f = qd[i] * qd[k]
-            cqx += f * c.C[i, k, 0]
-            cqy += f * c.C[i, k, 1]
-            cqz += f * c.C[i, k, 2]
+            oc = oC + 3 * (n2 * i + k)
+            cqx += f * c[oc]
+            cqy += f * c[oc + 1]
+            cqz += f * c[oc + 2]
             wgt = qd[i] * q[k] + q[i] * qd[k]
-            if c.G[i, k] != 0.0:
-                E = c.E[i, k]
-                jdx -= wgt * (E[0, 0] * wx + E[0, 1] * wy + E[0, 2] * wz)
-                jdy -= wgt * (E[1, 0] * wx + E[1, 1] * wy + E[1, 2] * wz)
-                jdz -= wgt * (E[2, 0] * wx + E[2, 1] * wy + E[2, 2] * wz)
+            if c[oG + n2 * i + k] != 0.0 and wgt != 0.0:
+                oe = oE + 9 * (n2 * i + k)
+                jdx -= wgt * (c[oe] * wx + c[oe + 1] * wy + c[oe + 2] * wz)
+                jdy -= wgt * (c[oe + 3] * wx + c[oe + 4] * wy + c[oe + 5] * wz)
+                jdz -= wgt * (c[oe + 6] * wx + c[oe + 7] * wy + c[oe + 8] * wz)
     jdx += 2.0 * qMqd * wx
     jdy += 2.0 * qMqd * wy
     jdz += 2.0 * qMqd * wz
     # F_I = -omega x (P_lin + S_dot)
     ax, ay, az = px + sdx, py + sdy, pz + sdz
-    out[0] = -(wy * az - wz * ay)
-    out[1] = -(wz * ax - wx * az)
-    out[2] = -(wx * ay - wy * ax)
+    out[row, 0] += -(wy * az - wz * ay)
+    out[row, 1] += -(wz * ax - wx * az)
+    out[row, 2] += -(wx * ay - wy * ax)
     # M_I = -omega x H_ang - v0 x P_lin - S_dot x v0 - J_dot omega - sum qd qd C
-    out[3] = (-(wy * hz - wz * hy) - (vy * pz - vz * py) - (sdy * vz - sdz * vy) - jdx - cqx)
-    out[4] = (-(wz * hx - wx * hz) - (vz * px - vx * pz) - (sdz * vx - sdx * vz) - jdy - cqy)
-    out[5] = (-(wx * hy - wy * hx) - (vx * py - vy * px) - (sdx * vy - sdy * vx) - jdz - cqz)
+    out[row, 3] += (-(wy * hz - wz * hy) - (vy * pz - vz * py) - (sdy * vz - sdz * vy)
+                    - jdx - cqx)
+    out[row, 4] += (-(wz * hx - wx * hz) - (vz * px - vx * pz) - (sdz * vx - sdx * vz)
+                    - jdy - cqy)
+    out[row, 5] += (-(wx * hy - wy * hx) - (vx * py - vy * px) - (sdx * vy - sdy * vx)
+                    - jdz - cqz)
     ww = wx * wx + wy * wy + wz * wz
     for k in range(n2):
         Mq = 0.0
         for i in range(n2):
-            Mq += c.M33[k, i] * q[i]
+            Mq += c[oM + n2 * k + i] * q[i]
         wJw = 2.0 * Mq * ww
         for a in range(3):
             for b in range(3):
-                dj = c.J1[k, a, b]
+                dj = c[oJ1 + 9 * k + 3 * a + b]
                 for i in range(n2):
-                    if c.G[i, k] != 0.0:
-                        dj -= q[i] * (c.E[i, k, a, b] + c.E[k, i, a, b])
+                    if c[oG + n2 * i + k] != 0.0:
+                        dj -= q[i] * (c[oE + 9 * (n2 * i + k) + 3 * a + b]
+                                      + c[oE + 9 * (n2 * k + i) + 3 * a + b])
                 wJw += w3[a] * dj * w3[b]
         cq = 0.0
         for j in range(n2):
-            cq += qd[j] * (wx * c.C[k, j, 0] + wy * c.C[k, j, 1] + wz * c.C[k, j, 2])
-        p0, p1, p2 = c.P[k, 0], c.P[k, 1], c.P[k, 2]
+            oc = oC + 3 * (n2 * k + j)
+            cq += qd[j] * (wx * c[oc] + wy * c[oc + 1] + wz * c[oc + 2])
+        p0, p1, p2 = c[oP + 3 * k], c[oP + 3 * k + 1], c[oP + 3 * k + 2]
         vwp = vx * (wy * p2 - wz * p1) + vy * (wz * p0 - wx * p2) + vz * (wx * p1 - wy * p0)
-        out[6 + k] = vwp + 0.5 * wJw + 2.0 * cq
-    return out
-
-
-@njit(cache=True, inline="always")
-def _air_relative(v0, R, wind_e, nv, nf):
-    """Body velocity relative to the air at the c.v., the viscous stations and the fins
-    (v0 - R^T w at each wind point; scalar loops)."""
-    v_cv = np.empty(3)
-    v_st = np.empty((nv, 3))
-    v_f = np.empty((nf, 3))
-    for j in range(1 + nv + nf):
-        w0, w1, w2 = wind_e[j, 0], wind_e[j, 1], wind_e[j, 2]
-        for a in range(3):
-            va = v0[a] - (R[0, a] * w0 + R[1, a] * w1 + R[2, a] * w2)
-            if j == 0:
-                v_cv[a] = va
-            elif j <= nv:
-                v_st[j - 1, a] = va
-            else:
-                v_f[j - 1 - nv, a] = va
-    return v_cv, v_st, v_f
-
-
-@njit(cache=True, inline="always")
-def _aero_terms(out, v_cv, v_st, v_f, omega, q, qd, e, am, visc, fin):
-    q0s, alphas, vdf = fin_incidence(v_f, omega, q, qd, fin)
-    if e[T_POT] != 0.0:
-        out[T_POT] = potential_nonlinear(v_cv, omega, q, qd, am)
-    if e[T_VISC] != 0.0:
-        out[T_VISC] = hull_viscous(v_st, omega, q, qd, visc)
-    if e[T_FINS] != 0.0:
-        out[T_FINS] = fins(q0s, alphas, q, fin)
-    if e[T_HF] != 0.0:
-        out[T_HF] = hull_due_to_fins(q0s, alphas, q, fin)
-    if e[T_AXIAL] != 0.0:
-        out[T_AXIAL] = axial_drag(v_cv, vdf, q, fin)
-    return q0s, vdf
+        out[row, 6 + k] += vwp + 0.5 * wJw + 2.0 * cq
 
 
 @njit(cache=True)
-def quasi_static_q(v_cv, v_st, v_f, omega, g_hat, c):
+def inertial(v0, omega, q, qd, c):
+    """[F_I, M_I, Q_I] of the module docstring as a new (6+2N,) array."""
+    n2 = 2 * int(c[N_MODES])
+    out = np.zeros((1, 6 + n2))
+    _inertial(out, 0, v0, omega, q, qd, inertia_parts(q, c), c)
+    return out[0]
+
+
+@njit(cache=True, inline="always")
+def _air_relative(v0, R, wind_e):
+    """Body velocity relative to the air at every wind point (c.v., viscous stations, fins):
+    v0 - R^T w, (n_wind, 3)."""
+    nw = wind_e.shape[0]
+    vrel = np.empty((nw, 3))
+    for j in range(nw):
+        w0, w1, w2 = wind_e[j, 0], wind_e[j, 1], wind_e[j, 2]
+        for a in range(3):
+            vrel[j, a] = v0[a] - (R[0, a] * w0 + R[1, a] * w1 + R[2, a] * w2)
+    return vrel
+
+
+@njit(cache=True, inline="always")
+def _aero_terms(out, vrel, omega, q, qd, c):
+    """Potential flow, viscous, fins, hull due to fins and axial drag into their rows of
+    ``out``; returns the fins' incidence state (fin_incidence)."""
+    oEn = int(c[O_ENABLED])
+    fs = fin_incidence(vrel, omega, q, qd, c)
+    if c[oEn + T_POT] != 0.0:
+        potential_nonlinear(out, T_POT, vrel, omega, q, qd, c)
+    if c[oEn + T_VISC] != 0.0:
+        hull_viscous(out, T_VISC, vrel, omega, q, qd, c)
+    if c[oEn + T_FINS] != 0.0:
+        fins(out, T_FINS, fs, q, c)
+    if c[oEn + T_HF] != 0.0:
+        hull_due_to_fins(out, T_HF, fs, q, c)
+    if c[oEn + T_AXIAL] != 0.0:
+        axial_drag(out, T_AXIAL, vrel, fs, q, c)
+    return fs
+
+
+@njit(cache=True)
+def quasi_static_q(vrel, omega, gx, gy, gz, c):
     """Static deformation of Eq. (34) by fixed-point iteration on its nonlinear terms::
 
         (K - u0^2 M_ss) q_{n+1} = u0 M_sr v + Q_V(q_n) + Q_F(q_n) + Q_H(F)(q_n) + Q_G + Q_AS
@@ -261,159 +305,180 @@ def quasi_static_q(v_cv, v_st, v_f, omega, g_hat, c):
     (qd = 0). Returns (q_s, converged). No static solution exists beyond a divergence speed;
     then the iteration does not converge and the caller gets NaN derivatives.
     """
-    n2 = 2 * c.N
+    n2 = 2 * int(c[N_MODES])
+    n = 6 + n2
+    oEn, oK, oSS = int(c[O_ENABLED]), int(c[O_K]), int(c[O_M_SS])
     zero = np.zeros(n2)
     q = np.zeros(n2)
-    u0 = v_cv[0]
-    pot = c.enabled[T_POT]
-    Klin = c.K - pot * u0 * u0 * c.M_ss
-    rows = np.zeros((N_ROWS, 6 + n2))
-    Qfix = np.zeros(n2)
-    if c.enabled[T_GRAV] != 0.0:
-        Qfix += gravity(g_hat, zero, c.inert)[6:]
-    if c.enabled[T_BUOY] != 0.0:
-        Qfix += buoyancy(g_hat, zero, c.buoy)[6:]
-    e, am, visc, fin = c.enabled, c.am, c.visc, c.fin
-    for _ in range(c.qs_maxiter):
+    u0 = vrel[0, 0]
+    pot = c[oEn + T_POT]
+    Klin = np.empty((n2, n2))
+    for i in range(n2):
+        for k in range(n2):
+            Klin[i, k] = c[oK + n2 * i + k] - pot * u0 * u0 * c[oSS + n2 * i + k]
+    rows = np.zeros((N_ROWS, n))
+    if c[oEn + T_GRAV] != 0.0:
+        gravity(rows, T_GRAV, gx, gy, gz, zero, c)
+    if c[oEn + T_BUOY] != 0.0:
+        buoyancy(rows, T_BUOY, gx, gy, gz, zero, c)
+    Qfix = rows[T_GRAV, 6:] + rows[T_BUOY, 6:]
+    Q = np.empty(n2)
+    for _ in range(int(c[QS_MAXITER])):
         rows[:] = 0.0
-        _aero_terms(rows, v_cv, v_st, v_f, omega, q, zero, e, am, visc, fin)
-        Q = Qfix.copy()
-        for t in (T_POT, T_VISC, T_FINS, T_HF):
-            Q += rows[t, 6:]
-        Q -= pot * u0 * u0 * (c.M_ss @ q)
+        _aero_terms(rows, vrel, omega, q, zero, c)
+        for i in range(n2):
+            s = Qfix[i] + rows[T_POT, 6 + i] + rows[T_VISC, 6 + i] + rows[T_FINS, 6 + i] \
+                + rows[T_HF, 6 + i]
+            for k in range(n2):
+                s -= pot * u0 * u0 * c[oSS + n2 * i + k] * q[k]
+            Q[i] = s
         q_new = np.linalg.solve(Klin, Q)
         dq = np.sqrt(np.sum((q_new - q) ** 2))
         q = q_new
-        if dq <= c.qs_tol * (1.0 + np.sqrt(q @ q)):
+        if dq <= c[QS_TOL] * (1.0 + np.sqrt(np.sum(q * q))):
             return q, True
     return q, False
 
 
 @njit(cache=True, inline="always")
+def _fill_rows(out, x, u, wind_e, R, c):
+    """Every term's [F, M, Q] at state x into the rows of ``out`` (N_ROWS, 6+2N), zeroed by the
+    caller. Returns (q_aero, ok, ip, q): the elastic coordinates the aerodynamic terms used (q
+    itself, zeros for rigid, q_s for quasi_static), whether q_s converged, inertia_parts(q)
+    and the q the inertia and elastic terms used."""
+    n2 = 2 * int(c[N_MODES])
+    variant = int(c[VARIANT])
+    oEn = int(c[O_ENABLED])
+    gx, gy, gz = R[2, 0], R[2, 1], R[2, 2]              # R^T [0, 0, 1]
+    v0 = x[7:10]
+    omega = x[10:13]
+    if variant == 0:
+        q = x[13:13 + n2]
+        qd = x[13 + n2:13 + 2 * n2]
+    else:
+        q = np.zeros(n2)
+        qd = q
+    vrel = _air_relative(v0, R, wind_e)
+    ok = True
+    q_aero = q
+    if variant == 2:
+        q_aero, ok = quasi_static_q(vrel, omega, gx, gy, gz, c)
+    if c[oEn + T_GRAV] != 0.0:
+        gravity(out, T_GRAV, gx, gy, gz, q, c)
+    if c[oEn + T_BUOY] != 0.0:
+        buoyancy(out, T_BUOY, gx, gy, gz, q, c)
+    if c[oEn + T_THRUST] != 0.0:
+        thrust(out, T_THRUST, u, q, c)
+    fs = _aero_terms(out, vrel, omega, q_aero, qd, c)
+    if c[oEn + T_CTRL] != 0.0:
+        if variant == 2:
+            # q0 at each fin from its local velocity (Eq. 11) with the rigid-body q = 0
+            fs = fin_incidence(vrel, omega, q, qd, c)
+        controls(out, T_CTRL, u, fs, q, c)
+    ip = inertia_parts(q, c)
+    _inertial(out, T_INERTIAL, v0, omega, q, qd, ip, c)
+    return q_aero, ok, ip, q
+
+
+@njit(cache=True)
 def term_forces(x, u, wind_e, c):
     """Every term's [F, M, Q] at state x, (10, 6+2N): rows in the order of constants.TERMS,
     then the inertial term. Also returns the elastic coordinates the aerodynamic terms used
     (q itself, zeros for rigid, q_s for quasi_static) and whether q_s converged."""
-    N = c.N
-    n2 = 2 * N
-    out = np.zeros((N_ROWS, 6 + n2))
-    R = dcm_body_to_ned(x[3:7])
-    g_hat = R[2, :].copy()              # R^T [0, 0, 1]
-    v0 = x[7:10]
-    omega = x[10:13]
-    zero = np.zeros(n2)
-    if c.variant == 0:
-        q = x[13:13 + n2]
-        qd = x[13 + n2:13 + 2 * n2]
-    else:
-        q = zero
-        qd = zero
-    v_cv, v_st, v_f = _air_relative(v0, R, wind_e, c.xv.shape[0], c.nF.shape[0])
-    ok = True
-    q_aero = q
-    if c.variant == 2:
-        q_aero, ok = quasi_static_q(v_cv, v_st, v_f, omega, g_hat, c)
-    e = c.enabled
-    if e[T_GRAV] != 0.0:
-        out[T_GRAV] = gravity(g_hat, q, c.inert)
-    if e[T_BUOY] != 0.0:
-        out[T_BUOY] = buoyancy(g_hat, q, c.buoy)
-    if e[T_THRUST] != 0.0:
-        out[T_THRUST] = thrust(u, q, c.thr)
-    q0s, vdf = _aero_terms(out, v_cv, v_st, v_f, omega, q_aero, qd, e, c.am, c.visc, c.fin)
-    if e[T_CTRL] != 0.0:
-        if c.variant == 2:
-            # q0 at each fin from its local velocity (Eq. 11) with the rigid-body q = 0
-            q0s, _, vdf = fin_incidence(v_f, omega, q, qd, c.fin)
-        out[T_CTRL] = controls(u, q0s, vdf, q, c.fin)
-    out[T_INERTIAL] = inertial(v0, omega, q, qd, c.inert)
+    out = np.zeros((N_ROWS, 6 + 2 * int(c[N_MODES])))
+    q_aero, ok, _, _ = _fill_rows(out, x, u, wind_e, dcm_body_to_ned(x[3:7]), c)
     return out, q_aero, ok
 
 
 @njit(cache=True, inline="always")
-def solve_spd(A, b):
-    """Solve A x = b for a symmetric positive-definite A (Cholesky, in a copy; the mass matrix
-    M_sys + M_AT is SPD: it is the kinetic-energy matrix). Falls back to LU if A is not SPD."""
-    n = b.shape[0]
-    L = np.zeros((n, n))
-    for j in range(n):
+def solve_spd(A, b, m):
+    """Solve A[:m, :m] x = b[:m] for a symmetric positive-definite block, in place: A's lower
+    triangle is overwritten by its Cholesky factor and b[:m] by x. The mass matrix M_sys + M_AT
+    is SPD (it is the kinetic-energy matrix); it can lose that only at unphysically large
+    elastic deflections (the -q q E part of J(q)), and then b[:m] is set to NaN, which the
+    simulator reports as a divergence."""
+    for j in range(m):
         s = A[j, j]
         for k in range(j):
-            s -= L[j, k] * L[j, k]
+            s -= A[j, k] * A[j, k]
         if s <= 0.0:
-            return np.linalg.solve(A, b)
+            b[:m] = np.nan      # reported by the simulator as a divergence
+            return
         d = np.sqrt(s)
-        L[j, j] = d
-        for i in range(j + 1, n):
+        A[j, j] = d
+        for i in range(j + 1, m):
             t = A[i, j]
             for k in range(j):
-                t -= L[i, k] * L[j, k]
-            L[i, j] = t / d
-    y = np.empty(n)
-    for i in range(n):
+                t -= A[i, k] * A[j, k]
+            A[i, j] = t / d
+    for i in range(m):
         t = b[i]
         for k in range(i):
-            t -= L[i, k] * y[k]
-        y[i] = t / L[i, i]
-    x = np.empty(n)
-    for i in range(n - 1, -1, -1):
-        t = y[i]
-        for k in range(i + 1, n):
-            t -= L[k, i] * x[k]
-        x[i] = t / L[i, i]
-    return x
+            t -= A[i, k] * b[k]
+        b[i] = t / A[i, i]
+    for i in range(m - 1, -1, -1):
+        t = b[i]
+        for k in range(i + 1, m):
+            t -= A[k, i] * b[k]
+        b[i] = t / A[i, i]
 
 
 @njit(cache=True)
 def derivatives(x, u, gen, wind_e, c):
     """x_dot of the state layout in :mod:`state` (Eq. 3 and the kinematics)."""
-    N = c.N
-    n2 = 2 * N
+    n2 = 2 * int(c[N_MODES])
     n = 6 + n2
-    rows, q_aero, ok = term_forces(x, u, wind_e, c)
+    R = dcm_body_to_ned(x[3:7])
+    rows = np.zeros((N_ROWS, n))
+    q_aero, ok, ip, q = _fill_rows(rows, x, u, wind_e, R, c)
     xd = np.zeros(x.shape[0])
     if not ok:
         xd[:] = np.nan
         return xd
-    rhs = gen.copy()
-    for t in range(N_ROWS):
-        rhs += rows[t]
-    R = dcm_body_to_ned(x[3:7])
-    v0 = x[7:10]
-    omega = x[10:13]
+    variant = int(c[VARIANT])
+    oK = int(c[O_K])
+    rhs = np.empty(n)
+    for k in range(n):
+        s = gen[k]
+        for t in range(N_ROWS):
+            s += rows[t, k]
+        rhs[k] = s
     ### Kinematics
-    xd[0:3] = mv(R, v0)
+    vx, vy, vz = x[7], x[8], x[9]
+    for a in range(3):
+        xd[a] = R[a, 0] * vx + R[a, 1] * vy + R[a, 2] * vz
     q0, q1, q2, q3 = x[3], x[4], x[5], x[6]
-    p, qq, r = omega[0], omega[1], omega[2]
+    p, qq, r = x[10], x[11], x[12]
     xd[3] = 0.5 * (-q1 * p - q2 * qq - q3 * r)
     xd[4] = 0.5 * (q0 * p + q2 * r - q3 * qq)
     xd[5] = 0.5 * (q0 * qq + q3 * p - q1 * r)
     xd[6] = 0.5 * (q0 * r + q1 * qq - q2 * p)
     ### Dynamics
-    if c.variant == 0:
-        q = x[13:13 + n2]
-        rhs[6:] -= mv(c.K, q)
-        M = system_mass_matrix(q, c.inert)
-        if c.enabled[T_POT] != 0.0:
-            M += added_mass_matrix(q, c.am)
-        acc = solve_spd(M, rhs)
-        xd[7:13] = acc[0:6]
+    M = np.empty((n, n))
+    _fill_mass_matrix(M, ip, c)
+    if c[int(c[O_ENABLED]) + T_POT] != 0.0:
+        add_added_mass_matrix(M, q_aero, c)
+    if variant == 0:
+        for i in range(n2):
+            s = 0.0
+            for k in range(n2):
+                s += c[oK + n2 * i + k] * q[k]
+            rhs[6 + i] -= s
+        solve_spd(M, rhs, n)
+        xd[7:13] = rhs[0:6]
         xd[13:13 + n2] = x[13 + n2:13 + 2 * n2]
-        xd[13 + n2:13 + 2 * n2] = acc[6:n]
+        xd[13 + n2:13 + 2 * n2] = rhs[6:n]
     else:
-        M = system_mass_matrix(np.zeros(n2), c.inert)[0:6, 0:6]
-        if c.enabled[T_POT] != 0.0:
-            M += added_mass_matrix(q_aero, c.am)[0:6, 0:6]
-        xd[7:13] = solve_spd(M, rhs[0:6])
+        solve_spd(M, rhs, 6)        # rigid-body block only (q = 0 in M_sys)
+        xd[7:13] = rhs[0:6]
     return xd
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def derivatives_batch(X, U, GEN, WIND, c):
     """derivatives() for B airships at once: X (B, n), U (B, n_u), GEN (B, 6+2N),
-    WIND (B, n_wind, 3). A serial loop in one compiled call: numba's parallel loops cannot
-    take the grouped constants (nested tuples of arrays) as arguments."""
+    WIND (B, n_wind, 3), one compiled call over the same function (threads over B)."""
     out = np.empty_like(X)
-    for b in range(X.shape[0]):
+    for b in prange(X.shape[0]):
         out[b] = derivatives(X[b], U[b], GEN[b], WIND[b], c)
     return out

@@ -34,7 +34,7 @@ def test_rest_with_aerodynamics_off(flex):
     c = flex._replace(enabled=np.array([1.0 if t in ("gravity", "buoyancy") else 0.0
                                         for t in TERMS]))
     # the file is neutral to 0.2 ppm (masses rounded to 0.1 kg); make it exact
-    c = c._replace(V=c.m / c.rho).regroup()
+    c = c.replace(V=c.m / c.rho)
     sim = Simulator(c)
     x_G, z_G = c.S0[0] / c.m, c.S0[2] / c.m
     x = sim.layout.state()
@@ -54,7 +54,7 @@ def _energy_momentum(c, x):
     lay = StateLayout(c.N, c.rT.shape[0])
     q = x[lay.q]
     w = np.concatenate([x[7:13], x[lay.qd]])
-    M = system_mass_matrix(q, c.inert)
+    M = system_mass_matrix(q, c.pk)
     T = 0.5 * w @ M @ w + 0.5 * q @ c.K @ q
     P_b = (M @ w)[0:3]
     q0, q1, q2, q3 = x[3:7]
@@ -67,7 +67,7 @@ def _energy_momentum(c, x):
 def test_inertial_terms_conserve_energy_and_momentum(flex):
     """With every external force off, T + 1/2 q^T K q and the inertial momentum are constant:
     M_sys, F_I, M_I and Q_I are consistent (the derivation in dynamics.py)."""
-    c = flex._replace(enabled=np.zeros(len(TERMS)))
+    c = flex.replace(enabled=np.zeros(len(TERMS)))
     sim = Simulator(c, dt=0.002, control_dt=0.1)
     rng = np.random.default_rng(0)
     x = sim.layout.state(euler=(0.3, -0.2, 1.0), v_b=(3.0, -1.0, 0.5),
@@ -88,13 +88,13 @@ def test_rigid_equals_flexible_with_elastic_coordinates_held_at_zero(flex, rigid
     x = lay.state(euler=(0.05, 0.1, 0.3), v_b=(25.0, 1.0, 1.5), omega_b=(0.02, -0.03, 0.04))
     u = np.array([0.1, -0.05, 2000.0, 2100.0, 0.1, 0.0])
     wind = np.zeros((sim.n_wind, 3))
-    rows_f, _, _ = term_forces(x, u, wind, flex)
-    rows_r, _, _ = term_forces(x, u, wind, rigid)
+    rows_f, _, _ = term_forces(x, u, wind, flex.pk)
+    rows_r, _, _ = term_forces(x, u, wind, rigid.pk)
     np.testing.assert_allclose(rows_f, rows_r, rtol=1e-12, atol=1e-9)
-    M = (system_mass_matrix(np.zeros(4), flex.inert)
-         + added_mass_matrix(np.zeros(4), flex.am))[:6, :6]
+    M = (system_mass_matrix(np.zeros(4), flex.pk)
+         + added_mass_matrix(np.zeros(4), flex.pk))[:6, :6]
     acc_held = np.linalg.solve(M, rows_f.sum(0)[:6])
-    acc_rigid = derivatives(x, u, np.zeros(10), wind, rigid)[7:13]
+    acc_rigid = derivatives(x, u, np.zeros(10), wind, rigid.pk)[7:13]
     np.testing.assert_allclose(acc_rigid, acc_held, rtol=1e-10, atol=1e-12)
 
 
@@ -174,3 +174,31 @@ def test_bad_inputs_get_clear_errors(flex):
         Simulator(flex, dt=0.01, control_dt=0.015)
     with pytest.raises(ValueError, match="unknown force terms"):
         build("skyship500", terms={"gravty": False})
+
+
+def test_packed_buffer_layout(flex):
+    """The compiled code's slot constants (packed.py) point at the right numbers in c.pk."""
+    from airship_gym.model import packed
+
+    special = {"N": "N_MODES", "g": "GRAV", "m": "MASS", "V": "VOL"}
+    for i, name in enumerate(packed.SCALARS):
+        assert getattr(packed, special.get(name, name.upper())) == i, name
+    n_s = len(packed.SCALARS)
+    fields = flex._asdict() | {"n_v": flex.xv.shape[0], "n_f": flex.nF.shape[0],
+                               "n_t": flex.rT.shape[0]}
+    for name in packed.SCALARS:
+        assert flex.pk[getattr(packed, special.get(name, name.upper()))] == float(fields[name])
+    for j, name in enumerate(packed.ARRAYS):
+        slot = getattr(packed, "O_" + name.upper())
+        assert slot == n_s + j, name
+        arr = np.asarray(fields[name], dtype=float).ravel()
+        off = int(flex.pk[slot])
+        np.testing.assert_array_equal(flex.pk[off:off + arr.size], arr, err_msg=name)
+    assert off + arr.size == flex.pk.size
+
+
+def test_packing_refuses_non_finite_and_stale_constants(flex):
+    with pytest.raises(ValueError, match="not finite: V"):
+        flex.replace(V=float("nan"))
+    with pytest.raises(SimulationError, match="use constants.replace"):
+        Simulator(flex._replace(V=2.0 * flex.V))

@@ -5,9 +5,22 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from airship_gym.model.forces.fins import F_Q0, F_UX, F_UY, F_UZ
+from airship_gym.model.packed import (
+    DCD_FLAP,
+    DCL_DDELTA,
+    FIN_AREA,
+    N_F,
+    N_MODES,
+    O_MIX,
+    O_NF,
+    O_PSID,
+    O_RD,
+)
+
 
 @njit(cache=True, inline="always")
-def controls(u, q0s, vd_fins, q, c):
+def controls(out, row, u, fs, q, c):
     """Flap k deflects delta_k = mix_k . (delta_E, delta_R). Its force, at the flap centroid
     r_delta (the rule of [7] was not reachable; README), is::
 
@@ -15,31 +28,33 @@ def controls(u, q0s, vd_fins, q, c):
         dC_L/ddelta = C_L_alpha tau eta_d k_3D,  tau = 1 - (theta_f - sin theta_f)/pi
         dC_D = 1.7 (c_f/c)^1.38 S_f/S_F                                   (sheet sec. 5)
 
-    with q0 at the fin's quarter chord. M_delta = (r_delta + u(r_delta)) x F_delta and
-    Q_delta,i = F_delta . Psi_i(r_delta) (Eq. 32)."""
-    N = c.N
-    out = np.zeros(6 + 2 * N)
+    with q0 and v_d at the fin's quarter chord (``fs`` of :func:`fin_incidence`).
+    M_delta = (r_delta + u(r_delta)) x F_delta and Q_delta,i = F_delta . Psi_i(r_delta)
+    (Eq. 32). Constants: mix (n_f, 2), r_delta (n_f, 3), psi_i at the flap station (N,)."""
+    N = int(c[N_MODES])
+    oM, oR, oPs, oN = int(c[O_MIX]), int(c[O_RD]), int(c[O_PSID]), int(c[O_NF])
+    dCL, dCD, S_F = c[DCL_DDELTA], c[DCD_FLAP], c[FIN_AREA]
     dy = dz = 0.0
     for i in range(N):
-        dy += q[i] * c.psid[i]
-        dz += q[N + i] * c.psid[i]
-    for k in range(c.nF.shape[0]):
-        delta = c.mix[k, 0] * u[0] + c.mix[k, 1] * u[1]
-        vx, vy, vz = vd_fins[k, 0], vd_fins[k, 1], vd_fins[k, 2]
+        dy += q[i] * c[oPs + i]
+        dz += q[N + i] * c[oPs + i]
+    for k in range(int(c[N_F])):
+        delta = c[oM + 2 * k] * u[0] + c[oM + 2 * k + 1] * u[1]
+        vx, vy, vz = fs[k, F_UX], fs[k, F_UY], fs[k, F_UZ]
         speed = np.sqrt(vx * vx + vy * vy + vz * vz)
         ux = vx / speed if speed > 0.0 else 0.0
-        qs = q0s[k] * c.fin_area
-        Fx = -qs * c.dCD_flap * np.sin(delta) ** 2 * ux
-        Fy = qs * c.dCL_ddelta * delta * c.nF[k, 1]
-        Fz = qs * c.dCL_ddelta * delta * c.nF[k, 2]
-        rx, ry, rz = c.rd[k, 0], c.rd[k, 1] + dy, c.rd[k, 2] + dz
-        out[0] += Fx
-        out[1] += Fy
-        out[2] += Fz
-        out[3] += ry * Fz - rz * Fy
-        out[4] += rz * Fx - rx * Fz
-        out[5] += rx * Fy - ry * Fx
+        qs = fs[k, F_Q0] * S_F
+        Fx = -qs * dCD * np.sin(delta) ** 2 * ux
+        Fy = qs * dCL * delta * c[oN + 3 * k + 1]
+        Fz = qs * dCL * delta * c[oN + 3 * k + 2]
+        rx, ry, rz = c[oR + 3 * k], c[oR + 3 * k + 1] + dy, c[oR + 3 * k + 2] + dz
+        out[row, 0] += Fx
+        out[row, 1] += Fy
+        out[row, 2] += Fz
+        out[row, 3] += ry * Fz - rz * Fy
+        out[row, 4] += rz * Fx - rx * Fz
+        out[row, 5] += rx * Fy - ry * Fx
         for i in range(N):
-            out[6 + i] += c.psid[i] * Fy
-            out[6 + N + i] += c.psid[i] * Fz
-    return out
+            ps = c[oPs + i]
+            out[row, 6 + i] += ps * Fy
+            out[row, 6 + N + i] += ps * Fz

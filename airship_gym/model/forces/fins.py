@@ -5,84 +5,108 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from airship_gym.model.packed import (
+    FIN_LIFT,
+    FIN_S1,
+    FIN_X1,
+    HF0,
+    HF1,
+    LIFT_RATIO,
+    N_F,
+    N_MODES,
+    N_V,
+    O_DPSIC4,
+    O_I_F,
+    O_I_HF,
+    O_NF,
+    O_PSIC4,
+    O_RC4,
+    RHO,
+)
+
+# columns of the per-fin state returned by fin_incidence
+F_Q0, F_ALPHA, F_UX, F_UY, F_UZ = range(5)
+
 
 @njit(cache=True, inline="always")
-def fin_incidence(v_rel_fins, omega, q, qd, c):
+def fin_incidence(vrel, omega, q, qd, c):
     """Local velocity, q0 and alpha_F of every fin at its quarter-chord centre (Eqs. 11, 26).
 
-    Returns (q0 (n_f,), alpha (n_f,), v_d (n_f, 3)). alpha_F is signed so that alpha_F > 0 gives
-    a normal force along +n_F: the air meets the fin from the side the fin moves away from,
-    alpha_F = atan(-v_nd / u_d) (the paper does not print the sign convention of v_nd). |u_d|
-    keeps the law continuous through hover; the linear lift law has no stall (as in the paper).
-    Computed once per evaluation and shared by the fin, hull-due-to-fin, axial-drag and
-    control-surface terms.
+    ``vrel`` (n_wind, 3): air-relative body velocity at the wind points (the fins' rows follow
+    the viscous stations). Returns ``fs`` (n_f, 5): columns q0, alpha_F, v_d (3). alpha_F is
+    signed so that alpha_F > 0 gives a normal force along +n_F: the air meets the fin from the
+    side the fin moves away from, alpha_F = atan(-v_nd / u_d) (the paper does not print the
+    sign convention of v_nd). |u_d| keeps the law continuous through hover; the linear lift law
+    has no stall (as in the paper). Computed once per evaluation and shared by the fin,
+    hull-due-to-fin, axial-drag and control-surface terms. Constants: n_F, r(c/4) (n_f, 3);
+    psi_i and dpsi_i/dx at the quarter-chord station (N,).
     """
-    N = c.N
-    nf = c.nF.shape[0]
-    q0 = np.empty(nf)
-    alpha = np.empty(nf)
-    vd = np.empty((nf, 3))
+    N = int(c[N_MODES])
+    nf = int(c[N_F])
+    w0 = 1 + int(c[N_V])
+    oN, oR, oPs, oDPs = int(c[O_NF]), int(c[O_RC4]), int(c[O_PSIC4]), int(c[O_DPSIC4])
+    rho = c[RHO]
+    fs = np.empty((nf, 5))
     p_, q_, r_ = omega[0], omega[1], omega[2]
-    ty = tz = 0.0
+    ty = tz = sy = sz = 0.0
     for i in range(N):
-        ty += qd[i] * c.psic4[i]
-        tz += qd[N + i] * c.psic4[i]
+        ty += qd[i] * c[oPs + i]
+        tz += qd[N + i] * c[oPs + i]
+        sy += q[i] * c[oDPs + i]
+        sz += q[N + i] * c[oDPs + i]
     for k in range(nf):
-        vr = v_rel_fins[k]
-        rx, ry, rz = c.rc4[k, 0], c.rc4[k, 1], c.rc4[k, 2]
-        u0 = vr[0]
-        sy = sz = 0.0
-        for i in range(N):
-            sy += q[i] * c.dpsic4[i]
-            sz += q[N + i] * c.dpsic4[i]
-        vx = vr[0] + q_ * rz - r_ * ry
-        vy = vr[1] + r_ * rx - p_ * rz + ty - u0 * sy
-        vz = vr[2] + p_ * ry - q_ * rx + tz - u0 * sz
-        vd[k, 0], vd[k, 1], vd[k, 2] = vx, vy, vz
-        vn = vx * c.nF[k, 0] + vy * c.nF[k, 1] + vz * c.nF[k, 2]
-        q0[k] = 0.5 * c.rho * (vx * vx + vy * vy + vz * vz)
-        alpha[k] = np.arctan2(-vn, np.abs(vx))
-    return q0, alpha, vd
+        rx, ry, rz = c[oR + 3 * k], c[oR + 3 * k + 1], c[oR + 3 * k + 2]
+        u0 = vrel[w0 + k, 0]
+        vx = u0 + q_ * rz - r_ * ry
+        vy = vrel[w0 + k, 1] + r_ * rx - p_ * rz + ty - u0 * sy
+        vz = vrel[w0 + k, 2] + p_ * ry - q_ * rx + tz - u0 * sz
+        vn = vx * c[oN + 3 * k] + vy * c[oN + 3 * k + 1] + vz * c[oN + 3 * k + 2]
+        fs[k, F_Q0] = 0.5 * rho * (vx * vx + vy * vy + vz * vz)
+        fs[k, F_ALPHA] = np.arctan2(-vn, np.abs(vx))
+        fs[k, F_UX], fs[k, F_UY], fs[k, F_UZ] = vx, vy, vz
+    return fs
 
 
 @njit(cache=True, inline="always")
-def _fin_term(scale, force_int, x1, s1, modal, q, c):
-    """Sum over fins of a normal force ``scale_k force_int n_k`` whose first moments are
-    x1 (along x) and s1 (along the span e_s = [0, -n_z, n_y]) and whose modal integrals are
-    ``modal`` (N,): F, M = (x1 e_x + s1 e_s) x n + sum q_i modal_i d_i x n, Q_i = modal_i d_i.n.
+def _fin_term(out, row, fs, factor, force_int, x1, s1, o_modal, q, c):
+    """Sum over fins of a normal force ``factor q0_k alpha_k force_int n_k`` whose first
+    moments are x1 (along x) and s1 (along the span e_s = [0, -n_z, n_y]) and whose modal
+    integrals (N,) start at offset ``o_modal`` of ``c``:
+    F, M = (x1 e_x + s1 e_s) x n + sum q_i modal_i d_i x n, Q_i = modal_i d_i.n.
     Scalar code; the shape directions are e_y (i < N) and e_z (i >= N)."""
-    N = c.N
-    out = np.zeros(6 + 2 * N)
-    for k in range(c.nF.shape[0]):
-        coef = scale[k]
-        ny, nz = c.nF[k, 1], c.nF[k, 2]
+    N = int(c[N_MODES])
+    oN = int(c[O_NF])
+    for k in range(int(c[N_F])):
+        coef = factor * fs[k, F_Q0] * fs[k, F_ALPHA]
+        ny, nz = c[oN + 3 * k + 1], c[oN + 3 * k + 2]
         # r1 = (x1, -s1 nz, s1 ny); r1 x n with n = (0, ny, nz)
         r1y, r1z = -s1 * nz, s1 * ny
         mx = r1y * nz - r1z * ny
         my = -x1 * nz
         mz = x1 * ny
         for i in range(N):
+            md = c[o_modal + i]
             # lateral: e_y x n = (nz, 0, 0); vertical: e_z x n = (-ny, 0, 0)
-            mx += q[i] * modal[i] * nz - q[N + i] * modal[i] * ny
-            out[6 + i] += coef * modal[i] * ny
-            out[6 + N + i] += coef * modal[i] * nz
-        out[1] += coef * force_int * ny
-        out[2] += coef * force_int * nz
-        out[3] += coef * mx
-        out[4] += coef * my
-        out[5] += coef * mz
-    return out
+            mx += q[i] * md * nz - q[N + i] * md * ny
+            out[row, 6 + i] += coef * md * ny
+            out[row, 6 + N + i] += coef * md * nz
+        out[row, 1] += coef * force_int * ny
+        out[row, 2] += coef * force_int * nz
+        out[row, 3] += coef * mx
+        out[row, 4] += coef * my
+        out[row, 5] += coef * mz
 
 
 @njit(cache=True, inline="always")
-def fins(q0s, alphas, q, c):
+def fins(out, row, fs, q, c):
     """Eqs. (25)-(28), every fin: F = q0 (C_La/C_la) alpha_F int int DCp_a (1+R^2/s^2) n_F,
     moment of (r + u) x f over the planform, Q_F,i = q0 (C_La/C_la) alpha_F I_F,i . n_F."""
-    return _fin_term(q0s * alphas * c.lift_ratio, c.fin_lift, c.fin_x1, c.fin_s1, c.I_F, q, c)
+    _fin_term(out, row, fs, c[LIFT_RATIO], c[FIN_LIFT], c[FIN_X1], c[FIN_S1],
+              int(c[O_I_F]), q, c)
 
 
 @njit(cache=True, inline="always")
-def hull_due_to_fins(q0s, alphas, q, c):
+def hull_due_to_fins(out, row, fs, q, c):
     """Eqs. (29)-(30), every fin: f_H(F) = 2 q0 alpha_F pi R^2 C_H(F) n_F along the hull, with
     q0 and alpha_F of that fin (Eq. 26); the force acts on the centreline (s = 0)."""
-    return _fin_term(2.0 * q0s * alphas, c.hf0, c.hf1, 0.0, c.I_HF, q, c)
+    _fin_term(out, row, fs, 2.0, c[HF0], c[HF1], 0.0, int(c[O_I_HF]), q, c)

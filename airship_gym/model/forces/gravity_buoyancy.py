@@ -1,48 +1,59 @@
-"""Gravity (Eqs. 5-6) and aerostatics (Eqs. 7-8)."""
+"""Gravity (Eqs. 5-6) and aerostatics (Eqs. 7-8).
+
+Every term of :mod:`airship_gym.model.forces` adds its body-frame [F, M, Q] (6 + 2N) into row
+``row`` of ``out``; ``c`` is the constant buffer of :mod:`airship_gym.model.packed`.
+"""
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
+from airship_gym.model.packed import GRAV, MASS, N_MODES, O_I_AS, O_P, O_S0, RHO, VOL
+
 
 @njit(cache=True, inline="always")
-def gravity(g_hat, q, c):
+def gravity(out, row, gx, gy, gz, q, c):
     """F_G = m g g_hat; M_G = (r_G + u_G) x F_G with m u_G = sum q_i p_i (Eq. 5);
-    Q_G,i = g g_hat . p_i (Eq. 6). ``g_hat``: gravity direction in the body frame."""
-    n2 = 2 * c.N
-    out = np.zeros(6 + n2)
-    mg = c.m * c.g
-    Fx, Fy, Fz = mg * g_hat[0], mg * g_hat[1], mg * g_hat[2]
-    Sx, Sy, Sz = c.S0[0], c.S0[1], c.S0[2]
+    Q_G,i = g g_hat . p_i (Eq. 6). (gx, gy, gz): gravity direction in the body frame.
+    Constants: S0 = m r_G (3,), P = p_i (2N, 3)."""
+    n2 = 2 * int(c[N_MODES])
+    m, g = c[MASS], c[GRAV]
+    oS, oP = int(c[O_S0]), int(c[O_P])
+    mg = m * g
+    Fx, Fy, Fz = mg * gx, mg * gy, mg * gz
+    Sx, Sy, Sz = c[oS], c[oS + 1], c[oS + 2]
     for i in range(n2):
-        Sx += q[i] * c.P[i, 0]
-        Sy += q[i] * c.P[i, 1]
-        Sz += q[i] * c.P[i, 2]
-        out[6 + i] = c.g * (g_hat[0] * c.P[i, 0] + g_hat[1] * c.P[i, 1] + g_hat[2] * c.P[i, 2])
-    out[0], out[1], out[2] = Fx, Fy, Fz
-    out[3] = (Sy * Fz - Sz * Fy) / c.m
-    out[4] = (Sz * Fx - Sx * Fz) / c.m
-    out[5] = (Sx * Fy - Sy * Fx) / c.m
-    return out
+        p0, p1, p2 = c[oP + 3 * i], c[oP + 3 * i + 1], c[oP + 3 * i + 2]
+        Sx += q[i] * p0
+        Sy += q[i] * p1
+        Sz += q[i] * p2
+        out[row, 6 + i] += g * (gx * p0 + gy * p1 + gz * p2)
+    out[row, 0] += Fx
+    out[row, 1] += Fy
+    out[row, 2] += Fz
+    out[row, 3] += (Sy * Fz - Sz * Fy) / m
+    out[row, 4] += (Sz * Fx - Sx * Fz) / m
+    out[row, 5] += (Sx * Fy - Sy * Fx) / m
 
 
 @njit(cache=True, inline="always")
-def buoyancy(g_hat, q, c):
-    """F_AS = -rho g V_B g_hat; M_AS = sum q_i I_AS,i x F_AS; Q_AS,i = F_AS . I_AS,i (Eqs. 7-8)."""
-    n2 = 2 * c.N
-    out = np.zeros(6 + n2)
-    b = -c.rho * c.g * c.V
-    Fx, Fy, Fz = b * g_hat[0], b * g_hat[1], b * g_hat[2]
+def buoyancy(out, row, gx, gy, gz, q, c):
+    """F_AS = -rho g V_B g_hat; M_AS = sum q_i I_AS,i x F_AS; Q_AS,i = F_AS . I_AS,i (Eqs. 7-8).
+    Constants: I_AS (2N, 3)."""
+    n2 = 2 * int(c[N_MODES])
+    oI = int(c[O_I_AS])
+    b = -c[RHO] * c[GRAV] * c[VOL]
+    Fx, Fy, Fz = b * gx, b * gy, b * gz
     ux = uy = uz = 0.0
     for i in range(n2):
-        I = c.I_AS[i]
-        ux += q[i] * I[0]
-        uy += q[i] * I[1]
-        uz += q[i] * I[2]
-        out[6 + i] = Fx * I[0] + Fy * I[1] + Fz * I[2]
-    out[0], out[1], out[2] = Fx, Fy, Fz
-    out[3] = uy * Fz - uz * Fy
-    out[4] = uz * Fx - ux * Fz
-    out[5] = ux * Fy - uy * Fx
-    return out
+        i0, i1, i2 = c[oI + 3 * i], c[oI + 3 * i + 1], c[oI + 3 * i + 2]
+        ux += q[i] * i0
+        uy += q[i] * i1
+        uz += q[i] * i2
+        out[row, 6 + i] += Fx * i0 + Fy * i1 + Fz * i2
+    out[row, 0] += Fx
+    out[row, 1] += Fy
+    out[row, 2] += Fz
+    out[row, 3] += uy * Fz - uz * Fy
+    out[row, 4] += uz * Fx - ux * Fz
+    out[row, 5] += ux * Fy - uy * Fx

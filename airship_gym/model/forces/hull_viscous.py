@@ -5,14 +5,28 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from airship_gym.model.packed import (
+    ETACDC,
+    K21,
+    N_MODES,
+    N_V,
+    O_DPSIV,
+    O_DSV,
+    O_PSIV,
+    O_RV,
+    O_WV,
+    O_XV,
+    RHO,
+)
+
 
 @njit(cache=True, inline="always")
-def hull_viscous(v_rel_st, omega, q, qd, c):
+def hull_viscous(out, row, vrel, omega, q, qd, c):
     """Eq. (21) at every viscous station with its own local velocity (Eq. 11).
 
-    ``v_rel_st`` (n_v, 3): body velocity relative to the air at each station (wind removed).
-    With q0 = rho |v_d|^2 / 2 and gamma of Eq. (22), the normal force per unit length
-    f_VN [0, -v/l, -w/l] (l = sqrt(v^2 + w^2)) simplifies to the smooth form::
+    ``vrel`` (n_wind, 3): body velocity relative to the air at the wind points; rows 1..n_v are
+    the viscous stations. With q0 = rho |v_d|^2 / 2 and gamma of Eq. (22), the normal force
+    per unit length f_VN [0, -v/l, -w/l] (l = sqrt(v^2 + w^2)) simplifies to the smooth form::
 
         f = -[0, v_d, w_d] rho (-(k2 - k1) u_d dS/deps + eta C_DC R l)
 
@@ -20,31 +34,32 @@ def hull_viscous(v_rel_st, omega, q, qd, c):
     The paper evaluates v_d at eps_V only; the issue asks for each station. Force and moment
     integrate f and (r + u) x f; Q_V,i = int f . Psi_i (Eq. 23).
 
-    Written with scalars (no temporaries per station): with Psi_i = psi_i e_y (lateral) and
-    Psi_{N+i} = psi_i e_z (vertical), u = (0, u_y, u_z) and omega x r = (0, r x, -q x).
+    Written with scalars: with Psi_i = psi_i e_y (lateral) and Psi_{N+i} = psi_i e_z
+    (vertical), u = (0, u_y, u_z) and omega x r = (0, r x, -q x). Constants per station: x, the
+    quadrature weight, dS/deps, R (n_v,); psi_i, dpsi_i/dx (N, n_v).
     """
-    N = c.N
-    n2 = 2 * N
-    out = np.zeros(6 + n2)
+    N = int(c[N_MODES])
+    nv = int(c[N_V])
+    oX, oW, oDS, oR = int(c[O_XV]), int(c[O_WV]), int(c[O_DSV]), int(c[O_RV])
+    oPs, oDPs = int(c[O_PSIV]), int(c[O_DPSIV])
+    rho, k21, eta = c[RHO], c[K21], c[ETACDC]
     q_, r_ = omega[1], omega[2]
     Fy = Fz = Mx = My = Mz = 0.0
-    for j in range(c.xv.shape[0]):
-        x = c.xv[j]
-        vr = v_rel_st[j]
-        u0 = vr[0]
+    for j in range(nv):
+        x = c[oX + j]
+        u0 = vrel[1 + j, 0]
         uy = uz = ty = tz = 0.0
         for i in range(N):
-            ps = c.psiv[i, j]
-            dps = c.dpsiv[i, j]
+            ps = c[oPs + nv * i + j]
+            dps = c[oDPs + nv * i + j]
             uy += q[i] * ps
             uz += q[N + i] * ps
             ty += qd[i] * ps - u0 * q[i] * dps
             tz += qd[N + i] * ps - u0 * q[N + i] * dps
-        vx = u0
-        vy = vr[1] + r_ * x + ty
-        vz = vr[2] - q_ * x + tz
+        vy = vrel[1 + j, 1] + r_ * x + ty
+        vz = vrel[1 + j, 2] - q_ * x + tz
         lat = np.sqrt(vy * vy + vz * vz)
-        s = c.rho * (-c.k21 * vx * c.dSv[j] + c.etaCDC * c.Rv[j] * lat) * c.wv[j]
+        s = rho * (-k21 * u0 * c[oDS + j] + eta * c[oR + j] * lat) * c[oW + j]
         fy = -vy * s
         fz = -vz * s
         Fy += fy
@@ -53,11 +68,11 @@ def hull_viscous(v_rel_st, omega, q, qd, c):
         My += -x * fz
         Mz += x * fy
         for i in range(N):
-            out[6 + i] += c.psiv[i, j] * fy
-            out[6 + N + i] += c.psiv[i, j] * fz
-    out[1] = Fy
-    out[2] = Fz
-    out[3] = Mx
-    out[4] = My
-    out[5] = Mz
-    return out
+            ps = c[oPs + nv * i + j]
+            out[row, 6 + i] += ps * fy
+            out[row, 6 + N + i] += ps * fz
+    out[row, 1] += Fy
+    out[row, 2] += Fz
+    out[row, 3] += Mx
+    out[row, 4] += My
+    out[row, 5] += Mz

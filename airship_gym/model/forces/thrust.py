@@ -5,28 +5,30 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from airship_gym.model.packed import N_MODES, N_T, O_PSIT, O_RT
+
 
 @njit(cache=True, inline="always")
-def thrust(u, q, c):
+def thrust(out, row, u, q, c):
     """Each propulsor k: F_T = T_k [cos mu_k, 0, -sin mu_k] at r_T,k displaced by the elastic
     deflection there: M_T = (r_T + sum q_i Psi_i(r_T)) x F_T, Q_T,i = F_T . Psi_i(r_T) (Eq. 9;
-    the paper's F_T = [F_T, 0, 0] is mu = 0). Psi_i = psi_i e_y (i < N), psi_i e_z (i >= N)."""
-    N = c.N
-    out = np.zeros(6 + 2 * N)
-    nt = c.rT.shape[0]
+    the paper's F_T = [F_T, 0, 0] is mu = 0). Psi_i = psi_i e_y (i < N), psi_i e_z (i >= N).
+    Constants: rT (n_t, 3), psiT (N, n_t). Inputs u = [dE, dR, T_1..T_nt, mu_1..mu_nt]."""
+    N = int(c[N_MODES])
+    nt = int(c[N_T])
+    oR, oPs = int(c[O_RT]), int(c[O_PSIT])
     for k in range(nt):
         T = u[2 + k]
         mu = u[2 + nt + k]
         Fx, Fz = T * np.cos(mu), -T * np.sin(mu)
-        rx, ry, rz = c.rT[k, 0], c.rT[k, 1], c.rT[k, 2]
+        rx, ry, rz = c[oR + 3 * k], c[oR + 3 * k + 1], c[oR + 3 * k + 2]
         for i in range(N):
-            ps = c.psiT[i, k]
+            ps = c[oPs + nt * i + k]
             ry += q[i] * ps
             rz += q[N + i] * ps
-            out[6 + N + i] += ps * Fz        # F_y = 0: lateral modes get nothing
-        out[0] += Fx
-        out[2] += Fz
-        out[3] += ry * Fz
-        out[4] += rz * Fx - rx * Fz
-        out[5] += -ry * Fx
-    return out
+            out[row, 6 + N + i] += ps * Fz        # F_y = 0: lateral modes get nothing
+        out[row, 0] += Fx
+        out[row, 2] += Fz
+        out[row, 3] += ry * Fz
+        out[row, 4] += rz * Fx - rx * Fz
+        out[row, 5] += -ry * Fx
