@@ -97,38 +97,48 @@ class Simulator:
 
     # ------------------------------------------------------------------ checks
     def _check(self, x, u, gen, wind, batch: bool = False):
+        """Shapes and finiteness of the inputs (the fast path is one sum per array: any NaN or
+        inf makes it non-finite; only then are the entries searched and named)."""
         lay = self.layout
-        x = np.asarray(x, dtype=float)
-        u = np.asarray(u, dtype=float)
+        x = np.ascontiguousarray(x, dtype=float)
+        u = np.ascontiguousarray(u, dtype=float)
         shape_x = (x.shape[0], lay.n) if batch else (lay.n,)
-        if x.shape != shape_x:
+        if x.ndim != len(shape_x) or x.shape[-1] != lay.n:
             raise SimulationError(f"state must have shape {shape_x}, got {x.shape}")
         nb = x.shape[0] if batch else None
         shape_u = (nb, lay.n_u) if batch else (lay.n_u,)
         if u.shape != shape_u:
             raise SimulationError(f"input must have shape {shape_u} ({lay.input_names()}), "
                                   f"got {u.shape}")
-        for name, arr, names in (("state", x, lay.names), ("input", u, lay.input_names)):
-            bad = ~np.isfinite(arr)
-            if bad.any():   # names are built only here, not on every step
-                idx = np.argwhere(bad)[0]
-                raise SimulationError(f"{name} has a non-finite value: "
-                                      f"{names()[idx[-1]]} = {arr[tuple(idx)]}")
+        if not np.isfinite(x.sum() + u.sum()):
+            for name, arr, names in (("state", x, lay.names), ("input", u, lay.input_names)):
+                bad = ~np.isfinite(arr)
+                if bad.any():   # names are built only here, not on every step
+                    idx = np.argwhere(bad)[0]
+                    raise SimulationError(f"{name} has a non-finite value: "
+                                          f"{names()[idx[-1]]} = {arr[tuple(idx)]}")
+        n_gen = self._zero_gen.size
         if gen is None:
-            gen = np.broadcast_to(self._zero_gen, (nb, self._zero_gen.size)) if batch \
-                else self._zero_gen
-        gen = np.ascontiguousarray(gen, dtype=float)
+            gen = np.zeros((nb, n_gen)) if batch else self._zero_gen
+        else:
+            gen = np.ascontiguousarray(gen, dtype=float)
+            want_g = (nb, n_gen) if batch else (n_gen,)
+            if gen.shape != want_g:
+                raise SimulationError(f"generalised input must have shape {want_g} "
+                                      f"(F, M, Q), got {gen.shape}")
+            if not np.isfinite(gen.sum()):
+                raise SimulationError("generalised input must be finite")
         if wind is None:
-            wind = (np.broadcast_to(self._zero_wind, (nb, *self._zero_wind.shape)) if batch
-                    else self._zero_wind)
-        wind = np.ascontiguousarray(wind, dtype=float)
-        want_w = (nb, self.n_wind, 3) if batch else (self.n_wind, 3)
-        if wind.shape != want_w:
-            raise SimulationError(f"wind must have shape {want_w} (c.v., viscous stations, "
-                                  f"fin quarter chords; NED m/s), got {wind.shape}")
-        if not (np.isfinite(wind).all() and np.isfinite(gen).all()):
-            raise SimulationError("wind and generalised input must be finite")
-        return np.ascontiguousarray(x), np.ascontiguousarray(u), gen, wind
+            wind = np.zeros((nb, *self._zero_wind.shape)) if batch else self._zero_wind
+        else:
+            wind = np.ascontiguousarray(wind, dtype=float)
+            want_w = (nb, self.n_wind, 3) if batch else (self.n_wind, 3)
+            if wind.shape != want_w:
+                raise SimulationError(f"wind must have shape {want_w} (c.v., viscous stations,"
+                                      f" fin quarter chords; NED m/s), got {wind.shape}")
+            if not np.isfinite(wind.sum()):
+                raise SimulationError("wind must be finite")
+        return x, u, gen, wind
 
     def _check_result(self, x, t_label="step"):
         if not np.isfinite(x).all():

@@ -7,8 +7,12 @@ triggers numba compilation or loads its cache):
 * control steps per second at 10 Hz control (dt = 0.01 s, 10 RK4 substeps) for one airship
   through ``Simulator.step`` (input checks included) and for batches of 16 and 256 through
   ``Simulator.step_batch`` (airship-steps per second);
-* JSBSim's ZLT-NT (the ``jsbsim`` package, extra ``[bench]``) at its default 120 Hz, run 12
-  frames per 10 Hz control step, and the ratio of the two single-airship figures.
+* head to head, timed in alternation (so that load on a shared machine hits both alike):
+  one flexible airship through ``Simulator.step`` and JSBSim's ZLT-NT (the ``jsbsim``
+  package, extra ``[bench]``) at its default 120 Hz, 12 frames per 10 Hz control step; the
+  ratio is the median of the per-repeat ratios, with its range. ``control_steps_per_s_single``
+  of the flexible model is this head-to-head figure;
+* the wall time of a full 0-130 m/s stability sweep (1 m/s) for each variant.
 
 Run ``make bench`` or ``OPENBLAS_NUM_THREADS=1 python scripts/benchmark.py [--json]``.
 """
@@ -85,13 +89,11 @@ def bench_model(variant: str, repeats: int) -> dict:
     return out
 
 
-def bench_jsbsim(repeats: int) -> dict:
-    try:
-        import jsbsim
-    except ImportError:
-        return {"jsbsim_airship_steps_per_s": None,
-                "jsbsim_note": "jsbsim not installed (pip install -e '.[bench]')"}
-    # JSBSim prints its XML warnings on the C++ streams: silence the file descriptors
+def _jsbsim_airship():
+    """JSBSim's ZLT-NT at 1000 ft, 40 kt, its XML warnings silenced (they go to the C++
+    streams, so the file descriptors are redirected)."""
+    import jsbsim
+
     saved = [os.dup(1), os.dup(2)]
     devnull = os.open(os.devnull, os.O_WRONLY)
     try:
@@ -108,16 +110,69 @@ def bench_jsbsim(repeats: int) -> dict:
         os.dup2(saved[0], 1)
         os.dup2(saved[1], 2)
         os.close(devnull)
-    frames = int(round(CONTROL_DT / fdm.get_delta_t()))
-    n_steps = 1000
+    return fdm, jsbsim.__version__
 
-    def run():
-        for _ in range(n_steps):
+
+def head_to_head(repeats: int) -> dict:
+    """One flexible airship (Simulator.step, 10 Hz) against JSBSim's ZLT-NT, timed in
+    alternation: each repeat times both back to back, so a burst of load on this shared
+    machine hits both; the ratio is the median of the per-repeat ratios."""
+    try:
+        fdm, version = _jsbsim_airship()
+    except ImportError:
+        return {"jsbsim_airship_steps_per_s": None,
+                "jsbsim_note": "jsbsim not installed (pip install -e '.[bench]')"}
+    frames = int(round(CONTROL_DT / fdm.get_delta_t()))
+    sim = Simulator(build("skyship500", "flexible"), dt=0.01, control_dt=CONTROL_DT)
+    tr = trim_generalised(sim, 30.0)
+    u = tr.u.copy()
+    u[0] = np.deg2rad(5.0)
+    n_ours, n_js = 300, 300
+
+    def ours():
+        x = tr.x.copy()
+        for _ in range(n_ours):
+            x = sim.step(x, u, gen=tr.gen)
+
+    def theirs():
+        for _ in range(n_js):
             for _ in range(frames):
                 fdm.run()
-    rate = _median_rate(run, n_steps, repeats)[0]
-    return {"jsbsim_airship_steps_per_s": rate, "jsbsim_frames_per_control_step": frames,
-            "jsbsim_dt_s": fdm.get_delta_t(), "jsbsim_version": jsbsim.__version__}
+
+    ours()
+    theirs()   # warm-up
+    r_ours, r_js = [], []
+    for _ in range(repeats):
+        for fn, n, rates in ((ours, n_ours, r_ours), (theirs, n_js, r_js)):
+            t = time.perf_counter()
+            fn()
+            rates.append(n / (time.perf_counter() - t))
+    ratios = [a / b for a, b in zip(r_ours, r_js, strict=True)]
+    return {"control_steps_per_s_single": statistics.median(r_ours),
+            "jsbsim_airship_steps_per_s": statistics.median(r_js),
+            "ratio_vs_jsbsim_airship": statistics.median(ratios),
+            "ratio_vs_jsbsim_min": min(ratios), "ratio_vs_jsbsim_max": max(ratios),
+            "head_to_head_repeats": repeats,
+            "jsbsim_frames_per_control_step": frames, "jsbsim_dt_s": fdm.get_delta_t(),
+            "jsbsim_version": version}
+
+
+def bench_stability(repeats: int) -> dict:
+    """Wall time of the full 0-130 m/s (1 m/s) stability sweep of each variant (trim,
+    linearisation, eigenvalues, labels and tracking), median of ``repeats``."""
+    from airship_gym.analysis.stability import parse_speeds, stability_sweep
+
+    speeds = parse_speeds("0:130:1")
+    out = {}
+    for v in ("rigid", "flexible", "quasi_static"):
+        stability_sweep(v, speeds[:2])   # compiled code and added-mass cache loaded
+        times = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            stability_sweep(v, speeds)
+            times.append(time.perf_counter() - t)
+        out[f"stability_sweep_s_{v}"] = statistics.median(times)
+    return out
 
 
 def main() -> int:
@@ -135,9 +190,8 @@ def main() -> int:
             res.update(r)
         else:
             res.update({f"{k}_{v}": val for k, val in r.items()})
-    res.update(bench_jsbsim(args.repeats))
-    js = res.get("jsbsim_airship_steps_per_s")
-    res["ratio_vs_jsbsim_airship"] = (res["control_steps_per_s_single"] / js) if js else None
+    res.update(head_to_head(max(9, args.repeats)))
+    res.update(bench_stability(min(3, args.repeats)))
     if args.json:
         print(json.dumps(res))
     else:

@@ -220,5 +220,5 @@ def build(ship: Airship | str = "skyship500", variant: str = "flexible", n_modes
         max_deflection=float(np.deg2rad(f.max_deflection_deg)),
         max_thrust=np.array([t.max_thrust for t in ship.thrusters], dtype=float),
         max_vector=np.deg2rad([t.max_vector_angle_deg for t in ship.thrusters]).astype(float),
-        qs_tol=1e-10, qs_maxiter=60,
+        qs_tol=1e-12, qs_maxiter=30,   # Newton on Eq. (34): converges in 3-5 iterations
     ).repack()

@@ -72,7 +72,6 @@ from airship_gym.model.packed import (
     O_J1,
     O_K,
     O_M33,
-    O_M_SS,
     O_P,
     O_S0,
     QS_MAXITER,
@@ -296,46 +295,65 @@ def _aero_terms(out, vrel, omega, q, qd, c):
     return fs
 
 
+@njit(cache=True, inline="always")
+def _static_residual(r, rows, q, Qfix, vrel, omega, zero, c):
+    """r = K q - Q_fix - Q_aero(q) of Eq. (34) (qd = 0), into r (2N,)."""
+    n2 = 2 * int(c[N_MODES])
+    oK = int(c[O_K])
+    rows[:] = 0.0
+    _aero_terms(rows, vrel, omega, q, zero, c)
+    for i in range(n2):
+        s = -Qfix[i] - rows[T_POT, 6 + i] - rows[T_VISC, 6 + i] - rows[T_FINS, 6 + i] \
+            - rows[T_HF, 6 + i]
+        for k in range(n2):
+            s += c[oK + n2 * i + k] * q[k]
+        r[i] = s
+
+
 @njit(cache=True)
 def quasi_static_q(vrel, omega, gx, gy, gz, c):
-    """Static deformation of Eq. (34) by fixed-point iteration on its nonlinear terms::
+    """Static deformation of Eq. (34) with qd = 0::
 
-        (K - u0^2 M_ss) q_{n+1} = u0 M_sr v + Q_V(q_n) + Q_F(q_n) + Q_H(F)(q_n) + Q_G + Q_AS
+        K q = u0 M_sr v + u0^2 M_ss q + Q_V(q) + Q_F(q) + Q_H(F)(q) + Q_G + Q_AS
 
-    (qd = 0). Returns (q_s, converged). No static solution exists beyond a divergence speed;
-    then the iteration does not converge and the caller gets NaN derivatives.
+    solved by Newton's method with a forward-difference Jacobian (2N extra evaluations of the
+    aerodynamic terms per iteration). A plain fixed-point iteration on the nonlinear terms was
+    used first; it stops converging where the aerodynamic stiffness reaches the structural
+    one, well before the static solution ceases to exist (measured: beyond 90 m/s for the
+    Skyship-500). Returns (q_s, converged); no static solution exists beyond a static
+    divergence, and then the caller gets NaN derivatives.
     """
     n2 = 2 * int(c[N_MODES])
     n = 6 + n2
-    oEn, oK, oSS = int(c[O_ENABLED]), int(c[O_K]), int(c[O_M_SS])
+    oEn = int(c[O_ENABLED])
     zero = np.zeros(n2)
     q = np.zeros(n2)
-    u0 = vrel[0, 0]
-    pot = c[oEn + T_POT]
-    Klin = np.empty((n2, n2))
-    for i in range(n2):
-        for k in range(n2):
-            Klin[i, k] = c[oK + n2 * i + k] - pot * u0 * u0 * c[oSS + n2 * i + k]
     rows = np.zeros((N_ROWS, n))
     if c[oEn + T_GRAV] != 0.0:
         gravity(rows, T_GRAV, gx, gy, gz, zero, c)
     if c[oEn + T_BUOY] != 0.0:
         buoyancy(rows, T_BUOY, gx, gy, gz, zero, c)
     Qfix = rows[T_GRAV, 6:] + rows[T_BUOY, 6:]
-    Q = np.empty(n2)
+    r = np.empty(n2)
+    r2 = np.empty(n2)
+    J = np.empty((n2, n2))
+    qp = np.empty(n2)
+    tol = c[QS_TOL]
     for _ in range(int(c[QS_MAXITER])):
-        rows[:] = 0.0
-        _aero_terms(rows, vrel, omega, q, zero, c)
-        for i in range(n2):
-            s = Qfix[i] + rows[T_POT, 6 + i] + rows[T_VISC, 6 + i] + rows[T_FINS, 6 + i] \
-                + rows[T_HF, 6 + i]
-            for k in range(n2):
-                s -= pot * u0 * u0 * c[oSS + n2 * i + k] * q[k]
-            Q[i] = s
-        q_new = np.linalg.solve(Klin, Q)
-        dq = np.sqrt(np.sum((q_new - q) ** 2))
-        q = q_new
-        if dq <= c[QS_TOL] * (1.0 + np.sqrt(np.sum(q * q))):
+        _static_residual(r, rows, q, Qfix, vrel, omega, zero, c)
+        for k in range(n2):
+            h = 1e-6 * (1.0 + abs(q[k]))
+            qp[:] = q
+            qp[k] += h
+            _static_residual(r2, rows, qp, Qfix, vrel, omega, zero, c)
+            for i in range(n2):
+                J[i, k] = (r2[i] - r[i]) / h
+        try:
+            dq = np.linalg.solve(J, r)
+        except Exception:       # singular Jacobian: at a static divergence
+            return q, False
+        q = q - dq
+        if np.sqrt(np.sum(dq * dq)) <= tol * (1.0 + np.sqrt(np.sum(q * q))):
             return q, True
     return q, False
 

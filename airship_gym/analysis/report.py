@@ -1,0 +1,137 @@
+"""``airship-gym report``: every figure of the eigen analysis and a markdown report that sets
+the paper's numbers (Secs. IV.B, IV.D, V.A-C) beside this project's, with the difference.
+
+The paper's numbers are typed here once, each with its section; nothing of this project is.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from airship_gym.analysis.frequency import bode_pairs, plot_bode
+from airship_gym.analysis.linearize import linearize_at
+from airship_gym.analysis.modal import modal_summary
+from airship_gym.analysis.stability import (
+    StabilityResult,
+    format_table,
+    parse_speeds,
+    plot_stability,
+    stability_sweep,
+)
+
+__all__ = ["PAPER", "make_report", "paper_rows", "first_event"]
+
+# The paper's results (Li, Nahon & Sharf 2009), by section.
+PAPER = {
+    "in_air_frequencies": (17.2, 46.0),        # rad/s, Sec. IV.B
+    "vacuum_frequencies": (22.8, 64.2),        # rad/s, Sec. IV.A
+    "flexible": {"longitudinal oscillatory": 88.0, "longitudinal divergence": 123.0,
+                 "lateral divergence": 106.0},  # m/s, Sec. V.B
+    "quasi_static": {"longitudinal oscillatory": 82.0, "longitudinal divergence": 111.0,
+                     "lateral divergence": 96.0},  # m/s, Sec. V.C
+    "quasi_static_time_ratio": 1.0 / 3.0,      # Sec. V.C: "approximately one-third"
+}
+
+
+def first_event(result: StabilityResult, plane: str, kind: str):
+    """The lowest-speed instability of this plane and kind (or None)."""
+    ev = [i for i in result.instabilities if i.plane == plane and i.kind == kind]
+    return min(ev, key=lambda i: i.speed_m_s) if ev else None
+
+
+def _pct(ours, paper):
+    if ours is None or paper is None:
+        return "n/a"
+    return f"{100.0 * (ours - paper) / paper:+.1f} %"
+
+
+def paper_rows(modal, results: dict[str, StabilityResult], bode: dict) -> list[tuple]:
+    """(section, quantity, paper, this project, difference) rows."""
+    rows = []
+    for i, (p, o) in enumerate(zip(PAPER["vacuum_frequencies"], modal.modes.omega,
+                                   strict=False)):
+        rows.append(("IV.A", f"vacuum frequency, mode pair {i + 1} [rad/s]", f"{p:g}",
+                     f"{o:.2f}", _pct(o, p)))
+    for i, (p, o) in enumerate(zip(PAPER["in_air_frequencies"], modal.in_air,
+                                   strict=False)):
+        rows.append(("IV.B", f"in-air frequency, mode pair {i + 1} [rad/s]", f"{p:g}",
+                     f"{o:.2f}", _pct(o, p)))
+    for key, text in (("low_freq_diff_q", "max |flexible - rigid| of q/delta_E below 1 rad/s"),
+                      ("low_freq_diff_r", "max |flexible - rigid| of r/delta_R below 1 rad/s")):
+        rows.append(("IV.D", text + " [dB]", "similar (Fig. 13)", f"{bode[key]:.2f}", "n/a"))
+    rows.append(("IV.D", "largest flexible - rigid difference, q/delta_E vs r/delta_R [dB]",
+                 "r much more affected than q",
+                 f"{bode['max_diff_q']:.2f} vs {bode['max_diff_r']:.2f}", "n/a"))
+    rig = results.get("rigid")
+    if rig is not None:
+        smax = max(float(np.nanmax(t.sigma)) for t in rig.tracks)
+        rows.append(("V.A", "rigid model over 0-130 m/s", "stable",
+                     "stable" if not rig.instabilities else
+                     f"unstable from {rig.instabilities[0].speed_m_s:.1f} m/s",
+                     f"max sigma {smax:+.2e} 1/s"))
+    for variant, sec in (("flexible", "V.B"), ("quasi_static", "V.C")):
+        res = results.get(variant)
+        if res is None:
+            continue
+        for key, p in PAPER[variant].items():
+            plane, kind = key.split()
+            ev = first_event(res, plane, kind)
+            ours = None if ev is None else ev.speed_m_s
+            rows.append((sec, f"{variant}: {plane} {kind} speed [m/s]", f"{p:g}",
+                         "none in range" if ev is None else f"{ours:.1f} ({ev.mode})",
+                         _pct(ours, p)))
+    if "flexible" in results and "quasi_static" in results:
+        ratio = results["quasi_static"].seconds / results["flexible"].seconds
+        rows.append(("V.C", "computing time, quasi-static / flexible sweep", "about 1/3",
+                     f"{ratio:.2f}", _pct(ratio, PAPER["quasi_static_time_ratio"])))
+    return rows
+
+
+def _bode_numbers(resp) -> dict:
+    by = {(r.variant, r.output): r for r in resp}
+    out = {}
+    for o in ("q", "r"):
+        f, rg = by[("flexible", o)], by[("rigid", o)]
+        d = np.abs(f.magnitude_db - rg.magnitude_db)
+        out[f"low_freq_diff_{o}"] = float(d[f.omega < 1.0].max())
+        out[f"max_diff_{o}"] = float(d.max())
+        out[f"max_diff_freq_{o}"] = float(f.omega[int(np.argmax(d))])
+    return out
+
+
+def make_report(out_dir="out/report", speeds="0:130:1", airspeed_bode: float = 30.0,
+                ship="skyship500") -> Path:
+    """Run the modal summary, the Bode plots and the three stability sweeps; write the
+    figures and ``report.md`` into ``out_dir``. Returns the report's path."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    sp = parse_speeds(speeds)
+    modal = modal_summary(ship)
+    models = [linearize_at(airspeed_bode, v, ship) for v in ("flexible", "rigid")]
+    resp = bode_pairs(models)
+    bode_png = plot_bode(resp, out / "bode.png")
+    results, figures = {}, [bode_png]
+    for variant in ("rigid", "flexible", "quasi_static"):
+        stability_sweep(variant, sp[:2], ship)         # load the compiled code first
+        t0 = time.perf_counter()
+        res = stability_sweep(variant, sp, ship)
+        res.seconds = time.perf_counter() - t0
+        results[variant] = res
+        figures += plot_stability(res, out)
+    rows = paper_rows(modal, results, _bode_numbers(resp))
+    lines = ["# Eigen analysis against the paper", "",
+             f"Generated by `airship-gym report` ({ship}, speeds {speeds} m/s, Bode at "
+             f"{airspeed_bode:g} m/s).", "",
+             "| section | quantity | paper | this project | difference |",
+             "|---|---|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]
+    lines += ["", "## Sweeps", ""]
+    for res in results.values():
+        lines += ["```", format_table(res), "```", ""]
+    lines += ["## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figures]
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
