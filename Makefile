@@ -31,6 +31,9 @@ figures: $(STAMP)
 	$(BIN)/airship-gym modes --plot docs/modes.png > /dev/null
 	$(BIN)/python scripts/convergence.py > /dev/null
 	$(BIN)/python scripts/time_responses.py > /dev/null
+	$(BIN)/airship-gym report --out docs/eigen > /dev/null
+	$(BIN)/airship-gym et-sweep --json > docs/eigen/et_sweep.json
+	$(BIN)/airship-gym et-sweep > docs/eigen/et_sweep.txt
 
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[bench]"

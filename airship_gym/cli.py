@@ -81,15 +81,38 @@ def _et_sweep(args) -> int:
                      "lowest_speed_m_s": None if first is None else first.speed_m_s,
                      "lowest_mode": None if first is None else f"{first.plane} {first.mode} "
                                                               f"({first.kind})"})
+    crossing = _et_crossing(rows, args.operating_speed)
     if args.json:
-        print(json.dumps({"model": args.model, "envelope_ET_file": et0, "sweep": rows}))
+        print(json.dumps({"model": args.model, "envelope_ET_file": et0, "sweep": rows,
+                          "operating_speed_m_s": args.operating_speed,
+                          "envelope_ET_at_operating_speed": crossing}))
         return 0
     print(f"{args.model} model, ET of the file {et0:g} N/m")
     print(f"{'ET scale':>9} {'ET [N/m]':>12} {'lowest instability':>20}  mode")
     for r in rows:
         v = "none" if r["lowest_speed_m_s"] is None else f"{r['lowest_speed_m_s']:.1f} m/s"
         print(f"{r['et_scale']:9.3g} {r['envelope_ET']:12.4g} {v:>20}  {r['lowest_mode'] or ''}")
+    if crossing is None:
+        print(f"the lowest instability speed does not cross {args.operating_speed:g} m/s "
+              "between these ET values")
+    else:
+        print(f"instability reaches {args.operating_speed:g} m/s at ET = {crossing:.4g} N/m "
+              f"({crossing / et0:.3g} x the file's ET; log-log interpolation)")
     return 0
+
+
+def _et_crossing(rows, v_op):
+    """ET at which the lowest instability speed equals v_op (log-log interpolation between
+    neighbouring ET values of the sweep), or None."""
+    pts = [(r["envelope_ET"], r["lowest_speed_m_s"]) for r in rows
+           if r["lowest_speed_m_s"] is not None]
+    import math
+
+    for (e0, v0), (e1, v1) in zip(pts, pts[1:], strict=False):
+        if (v0 - v_op) * (v1 - v_op) <= 0 and v0 != v1:
+            f = (math.log(v_op) - math.log(v0)) / (math.log(v1) - math.log(v0))
+            return math.exp(math.log(e0) + f * (math.log(e1) - math.log(e0)))
+    return None
 
 
 def _bode(args) -> int:
@@ -149,10 +172,12 @@ def main(argv: list[str] | None = None) -> int:
         if name == "stability":
             st.add_argument("--plot", metavar="DIR", help="write Figs. 14-20 style PNGs here")
         else:
-            st.add_argument("--scales", default="0.1,0.2,0.3,0.5,0.7,1,1.5,2",
+            st.add_argument("--scales", default="0.02,0.05,0.1,0.2,0.3,0.5,0.7,1,1.5,2",
                             help="multiples of the file's ET (list or start:stop:step)")
             st.add_argument("--workers", type=int, default=None,
                             help="processes (default: one per core)")
+            st.add_argument("--operating-speed", type=float, default=30.0,
+                            help="report the ET at which instability reaches this speed")
     b = sub.add_parser("bode", help="q/delta_E and r/delta_R, flexible and rigid (Fig. 13)")
     b.add_argument("--speed", type=float, default=30.0, help="trim airspeed [m/s]")
     b.add_argument("--airship", default="skyship500")

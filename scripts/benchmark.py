@@ -40,7 +40,7 @@ from airship_gym.sim import Simulator  # noqa: E402
 CONTROL_DT = 0.1
 
 
-@njit(cache=True)
+@njit   # not cached: numba's cache would not see changes of the derivatives it calls
 def _eval_loop(x, u, gen, wind, c, n):
     s = 0.0
     for _ in range(n):

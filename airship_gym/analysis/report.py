@@ -59,12 +59,16 @@ def paper_rows(modal, results: dict[str, StabilityResult], bode: dict) -> list[t
                                    strict=False)):
         rows.append(("IV.B", f"in-air frequency, mode pair {i + 1} [rad/s]", f"{p:g}",
                      f"{o:.2f}", _pct(o, p)))
-    for key, text in (("low_freq_diff_q", "max |flexible - rigid| of q/delta_E below 1 rad/s"),
-                      ("low_freq_diff_r", "max |flexible - rigid| of r/delta_R below 1 rad/s")):
-        rows.append(("IV.D", text + " [dB]", "similar (Fig. 13)", f"{bode[key]:.2f}", "n/a"))
-    rows.append(("IV.D", "largest flexible - rigid difference, q/delta_E vs r/delta_R [dB]",
-                 "r much more affected than q",
-                 f"{bode['max_diff_q']:.2f} vs {bode['max_diff_r']:.2f}", "n/a"))
+    for key, text in (("low_freq_diff_q", "q/delta_E below 1 rad/s: largest dB difference"),
+                      ("low_freq_diff_r", "r/delta_R below 1 rad/s: largest dB difference")):
+        rows.append(("IV.D", text + " flexible vs rigid", "similar (Fig. 13)",
+                     f"{bode[key]:.2f} dB", "n/a"))
+    rows.append(("IV.D", "5-60 rad/s (elastic range): mean dB difference flexible vs rigid, "
+                 "q/delta_E and r/delta_R", "r much more affected than q",
+                 f"{bode['band_diff_q']:.2f} and {bode['band_diff_r']:.2f} dB", "n/a"))
+    rows.append(("IV.D", "first elastic resonance in q/delta_E and r/delta_R",
+                 "slightly different (roll coupling)",
+                 f"{bode['peak_freq_q']:.1f} and {bode['peak_freq_r']:.1f} rad/s", "n/a"))
     rig = results.get("rigid")
     if rig is not None:
         smax = max(float(np.nanmax(t.sigma)) for t in rig.tracks)
@@ -97,8 +101,15 @@ def _bode_numbers(resp) -> dict:
         f, rg = by[("flexible", o)], by[("rigid", o)]
         d = np.abs(f.magnitude_db - rg.magnitude_db)
         out[f"low_freq_diff_{o}"] = float(d[f.omega < 1.0].max())
-        out[f"max_diff_{o}"] = float(d.max())
-        out[f"max_diff_freq_{o}"] = float(f.omega[int(np.argmax(d))])
+        band = (f.omega >= 5.0) & (f.omega <= 60.0)
+        out[f"band_diff_{o}"] = float(d[band].mean())
+        # first elastic resonance: the largest local maximum of the flexible magnitude in
+        # 8-30 rad/s (the first in-air bending frequencies are 15-18 rad/s)
+        m = f.magnitude_db
+        loc = [i for i in range(1, m.size - 1) if m[i - 1] < m[i] >= m[i + 1]
+               and 8.0 <= f.omega[i] <= 30.0]
+        k = max(loc, key=lambda i: m[i]) if loc else int(np.argmin(np.abs(f.omega - 15.0)))
+        out[f"peak_freq_{o}"] = float(f.omega[k])
     return out
 
 

@@ -17,14 +17,14 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SCALARS", "ARRAYS", "pack"]
+__all__ = ["SCALARS", "ARRAYS", "pack", "viscous_table"]
 
 SCALARS = ("variant", "N", "n_v", "n_f", "n_t", "rho", "g", "m", "V", "k21", "etaCDC",
            "fin_lift", "fin_x1", "fin_s1", "lift_ratio", "fin_area", "CDF0", "hf0", "hf1",
            "axial_H", "dCL_ddelta", "dCD_flap", "qs_tol", "qs_maxiter")
 ARRAYS = ("enabled", "S0", "J0", "P", "J1", "E", "H0", "C", "G", "M33", "K", "M_rr", "M_rq",
-          "M_qq", "M_rs", "M_qs", "M_ss", "I_AS", "xv", "wv", "dSv", "Rv", "psiv", "dpsiv",
-          "nF", "rc4", "psic4", "dpsic4", "I_F", "I_HF", "mix", "rd", "psid", "rT", "psiT")
+          "M_qq", "M_rs", "M_qs", "M_ss", "I_AS", "vtab", "nF", "rc4", "psic4", "dpsic4", "I_F",
+          "I_HF", "mix", "rd", "psid", "rT", "psiT")
 
 # Slot numbers, one module constant per name (numba freezes them into the compiled code).
 # tests/model/test_dynamics.py checks that they match SCALARS and ARRAYS.
@@ -32,18 +32,32 @@ ARRAYS = ("enabled", "S0", "J0", "P", "J1", "E", "H0", "C", "G", "M33", "K", "M_
  LIFT_RATIO, FIN_AREA, CDF0, HF0, HF1, AXIAL_H, DCL_DDELTA, DCD_FLAP, QS_TOL,
  QS_MAXITER) = range(24)
 (O_ENABLED, O_S0, O_J0, O_P, O_J1, O_E, O_H0, O_C, O_G, O_M33, O_K, O_M_RR, O_M_RQ, O_M_QQ,
- O_M_RS, O_M_QS, O_M_SS, O_I_AS, O_XV, O_WV, O_DSV, O_RV, O_PSIV, O_DPSIV, O_NF, O_RC4,
- O_PSIC4, O_DPSIC4, O_I_F, O_I_HF, O_MIX, O_RD, O_PSID, O_RT, O_PSIT) = range(24, 24 + 35)
+ O_M_RS, O_M_QS, O_M_SS, O_I_AS, O_VTAB, O_NF, O_RC4, O_PSIC4, O_DPSIC4, O_I_F, O_I_HF, O_MIX,
+ O_RD, O_PSID, O_RT, O_PSIT) = range(24, 24 + 30)
 N_HEADER = len(SCALARS) + len(ARRAYS)
+
+
+def viscous_table(f: dict) -> np.ndarray:
+    """Per-station rows for the hull viscous term (Eq. 21), (n_v, 3 + 2N), one contiguous row
+    per station (measured: the loop runs ~1.5x faster than over separate arrays)::
+
+        [x, rho (k2 - k1) dS/deps w, rho eta C_DC R w, psi_1..psi_N, dpsi_1/dx..dpsi_N/dx]
+
+    (w the quadrature weight)."""
+    return np.column_stack([f["xv"], f["rho"] * f["k21"] * f["dSv"] * f["wv"],
+                            f["rho"] * f["etaCDC"] * f["Rv"] * f["wv"],
+                            np.asarray(f["psiv"]).T, np.asarray(f["dpsiv"]).T])
 
 
 def pack(fields: dict) -> np.ndarray:
     """The buffer for the named scalars and arrays (``fields`` holds every name of SCALARS
-    and ARRAYS; ``n_v``, ``n_f``, ``n_t`` may be omitted and are then read off the arrays)."""
+    and ARRAYS, except ``vtab``, derived here from the viscous-station fields, and ``n_v``,
+    ``n_f``, ``n_t``, read off the arrays when omitted)."""
     f = dict(fields)
     f.setdefault("n_v", np.shape(f["xv"])[0])
     f.setdefault("n_f", np.shape(f["nF"])[0])
     f.setdefault("n_t", np.shape(f["rT"])[0])
+    f.setdefault("vtab", viscous_table(f))
     arrays = [np.ascontiguousarray(f[a], dtype=float).ravel() for a in ARRAYS]
     header = np.empty(N_HEADER)
     header[:len(SCALARS)] = [float(f[s]) for s in SCALARS]

@@ -73,7 +73,8 @@ def test_instability_detection_on_synthetic_tracks():
               Track("lateral", "slip", -0.3 + 0.1 * speeds + 0j)]    # diverges at 3 m/s
     found = _instabilities(speeds, tracks)
     assert found[0] == Instability("lateral", "slip", "divergence", pytest.approx(3.0, abs=1e-4))
-    assert found[1] == Instability("longitudinal", "pitch", "oscillatory", pytest.approx(4.0, abs=1e-4))
+    assert found[1] == Instability("longitudinal", "pitch", "oscillatory",
+                                   pytest.approx(4.0, abs=1e-4))
     assert found[2].kind == "divergence" and found[2].mode == "pitch"
     assert 7.0 <= found[2].speed_m_s <= 8.0
     assert len(found) == 3
@@ -97,3 +98,22 @@ def test_bode_and_bad_speeds_cli(tmp_path, capsys):
     assert "q/delta_E" in capsys.readouterr().out
     assert main(["stability", "--speeds", "5:1:1"]) == 2
     assert "speeds must be" in capsys.readouterr().err
+
+
+def test_et_sweep_cli_json(capsys):
+    """Softer envelope, lower instability speed; the crossing ET is interpolated."""
+    assert main(["et-sweep", "--scales", "0.05,0.2", "--speeds", "10:70:4", "--workers", "1",
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    (soft, stiff) = d["sweep"]
+    assert soft["lowest_speed_m_s"] < stiff["lowest_speed_m_s"]
+    assert soft["envelope_ET"] < d["envelope_ET_at_operating_speed"] < stiff["envelope_ET"]
+
+
+@pytest.mark.slow
+def test_report_writes_the_paper_comparison(tmp_path):
+    assert main(["report", "--out", str(tmp_path), "--speeds", "0:130:5"]) == 0
+    text = (tmp_path / "report.md").read_text()
+    assert "| V.B | flexible: longitudinal oscillatory speed [m/s] | 88 |" in text
+    assert (tmp_path / "bode.png").exists()
+    assert (tmp_path / "stability_quasi_static_lateral.png").exists()

@@ -76,25 +76,30 @@ def _fin_term(out, row, fs, factor, force_int, x1, s1, o_modal, q, c):
     Scalar code; the shape directions are e_y (i < N) and e_z (i >= N)."""
     N = int(c[N_MODES])
     oN = int(c[O_NF])
+    Fy = Fz = Mx = My = Mz = 0.0
+    cy = cz = 0.0          # sum_k coef_k n_k (y, z): the modal forces are modal_i times these
     for k in range(int(c[N_F])):
         coef = factor * fs[k, F_Q0] * fs[k, F_ALPHA]
         ny, nz = c[oN + 3 * k + 1], c[oN + 3 * k + 2]
         # r1 = (x1, -s1 nz, s1 ny); r1 x n with n = (0, ny, nz)
-        r1y, r1z = -s1 * nz, s1 * ny
-        mx = r1y * nz - r1z * ny
-        my = -x1 * nz
-        mz = x1 * ny
-        for i in range(N):
-            md = c[o_modal + i]
-            # lateral: e_y x n = (nz, 0, 0); vertical: e_z x n = (-ny, 0, 0)
-            mx += q[i] * md * nz - q[N + i] * md * ny
-            out[row, 6 + i] += coef * md * ny
-            out[row, 6 + N + i] += coef * md * nz
-        out[row, 1] += coef * force_int * ny
-        out[row, 2] += coef * force_int * nz
-        out[row, 3] += coef * mx
-        out[row, 4] += coef * my
-        out[row, 5] += coef * mz
+        Mx += coef * (-s1 * nz * nz - s1 * ny * ny)
+        My += coef * (-x1 * nz)
+        Mz += coef * (x1 * ny)
+        Fy += coef * force_int * ny
+        Fz += coef * force_int * nz
+        cy += coef * ny
+        cz += coef * nz
+    for i in range(N):
+        md = c[o_modal + i]
+        # lateral: e_y x n = (nz, 0, 0); vertical: e_z x n = (-ny, 0, 0)
+        Mx += q[i] * md * cz - q[N + i] * md * cy
+        out[row, 6 + i] += md * cy
+        out[row, 6 + N + i] += md * cz
+    out[row, 1] += Fy
+    out[row, 2] += Fz
+    out[row, 3] += Mx
+    out[row, 4] += My
+    out[row, 5] += Mz
 
 
 @njit(cache=True, inline="always")

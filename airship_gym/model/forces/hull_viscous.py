@@ -5,19 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from airship_gym.model.packed import (
-    ETACDC,
-    K21,
-    N_MODES,
-    N_V,
-    O_DPSIV,
-    O_DSV,
-    O_PSIV,
-    O_RV,
-    O_WV,
-    O_XV,
-    RHO,
-)
+from airship_gym.model.packed import N_MODES, N_V, O_VTAB
 
 
 @njit(cache=True, inline="always")
@@ -35,23 +23,23 @@ def hull_viscous(out, row, vrel, omega, q, qd, c):
     integrate f and (r + u) x f; Q_V,i = int f . Psi_i (Eq. 23).
 
     Written with scalars: with Psi_i = psi_i e_y (lateral) and Psi_{N+i} = psi_i e_z
-    (vertical), u = (0, u_y, u_z) and omega x r = (0, r x, -q x). Constants per station: x, the
-    quadrature weight, dS/deps, R (n_v,); psi_i, dpsi_i/dx (N, n_v).
+    (vertical), u = (0, u_y, u_z) and omega x r = (0, r x, -q x). Constants: one row per
+    station of :func:`packed.viscous_table` (x, the two coefficients of f, psi_i, dpsi_i/dx).
     """
     N = int(c[N_MODES])
     nv = int(c[N_V])
-    oX, oW, oDS, oR = int(c[O_XV]), int(c[O_WV]), int(c[O_DSV]), int(c[O_RV])
-    oPs, oDPs = int(c[O_PSIV]), int(c[O_DPSIV])
-    rho, k21, eta = c[RHO], c[K21], c[ETACDC]
+    oT = int(c[O_VTAB])
+    w = 3 + 2 * N           # row length of the station table (packed.viscous_table)
     q_, r_ = omega[1], omega[2]
     Fy = Fz = Mx = My = Mz = 0.0
     for j in range(nv):
-        x = c[oX + j]
+        o = oT + w * j
+        x = c[o]
         u0 = vrel[1 + j, 0]
         uy = uz = ty = tz = 0.0
         for i in range(N):
-            ps = c[oPs + nv * i + j]
-            dps = c[oDPs + nv * i + j]
+            ps = c[o + 3 + i]
+            dps = c[o + 3 + N + i]
             uy += q[i] * ps
             uz += q[N + i] * ps
             ty += qd[i] * ps - u0 * q[i] * dps
@@ -59,16 +47,16 @@ def hull_viscous(out, row, vrel, omega, q, qd, c):
         vy = vrel[1 + j, 1] + r_ * x + ty
         vz = vrel[1 + j, 2] - q_ * x + tz
         lat = np.sqrt(vy * vy + vz * vz)
-        s = rho * (-k21 * u0 * c[oDS + j] + eta * c[oR + j] * lat) * c[oW + j]
+        s = -c[o + 1] * u0 + c[o + 2] * lat
         fy = -vy * s
         fz = -vz * s
         Fy += fy
         Fz += fz
         Mx += uy * fz - uz * fy
-        My += -x * fz
+        My -= x * fz
         Mz += x * fy
         for i in range(N):
-            ps = c[oPs + nv * i + j]
+            ps = c[o + 3 + i]
             out[row, 6 + i] += ps * fy
             out[row, 6 + N + i] += ps * fz
     out[row, 1] += Fy
