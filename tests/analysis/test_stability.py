@@ -110,7 +110,6 @@ def test_et_sweep_cli_json(capsys):
     assert soft["envelope_ET"] < d["envelope_ET_at_operating_speed"] < stiff["envelope_ET"]
 
 
-@pytest.mark.slow
 def test_report_writes_the_paper_comparison(tmp_path):
     assert main(["report", "--out", str(tmp_path), "--speeds", "0:130:5"]) == 0
     text = (tmp_path / "report.md").read_text()
