@@ -377,16 +377,20 @@ def format_table(result: StabilityResult) -> str:
 
 
 def stability_sweep(variant: str = "flexible", speeds=None, ship="skyship500",
-                    n_modes: int = 2, **build_kw) -> StabilityResult:
+                    n_modes: int = 2, constants=None, **build_kw) -> StabilityResult:
     """Eigenvalues of the linearised model at each speed (trim with the paper's generalised
-    input, Sec. IV.C), per plane, labelled and tracked (module docstring)."""
+    input, Sec. IV.C), per plane, labelled and tracked (module docstring). ``constants``: a
+    ready :class:`ModelConstants` (e.g. ``c.replace(etaCDC=...)`` for sensitivity studies);
+    otherwise built from ``ship``, ``variant``, ``n_modes`` and ``build_kw``."""
     import time
 
     t0 = time.perf_counter()
     speeds = np.asarray(parse_speeds("0:130:1") if speeds is None else speeds, dtype=float)
     if speeds.ndim != 1 or speeds.size == 0:
         raise ValueError("speeds must be a non-empty list of airspeeds")
-    sim = Simulator(build(ship, variant, n_modes, **build_kw))
+    sim = Simulator(constants if constants is not None
+                    else build(ship, variant, n_modes, **build_kw))
+    variant = ("flexible", "rigid", "quasi_static")[sim.c.variant]
     per_plane = {p: [] for p in PLANES}
     no_trim, coupling, weights = [], 0.0, {}
     for v in speeds:
