@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 from airship_gym.params.io import AirshipFileError
@@ -106,8 +107,6 @@ def _et_crossing(rows, v_op):
     neighbouring ET values of the sweep), or None."""
     pts = [(r["envelope_ET"], r["lowest_speed_m_s"]) for r in rows
            if r["lowest_speed_m_s"] is not None]
-    import math
-
     for (e0, v0), (e1, v1) in zip(pts, pts[1:], strict=False):
         if (v0 - v_op) * (v1 - v_op) <= 0 and v0 != v1:
             f = (math.log(v_op) - math.log(v0)) / (math.log(v1) - math.log(v0))

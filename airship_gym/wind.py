@@ -132,7 +132,10 @@ class DrydenTurbulence:
     # -------------------------------------------------------------- filters
     def _second_order(self, L, sigma):
         """Exact discretisation of (1 + sqrt(3) L p)/(1 + L p)^2 (state space, unit white
-        noise), scaled to stationary variance sigma^2. Returns (Phi, chol(Q), C)."""
+        noise), scaled to stationary variance sigma^2. Returns (Phi, chol(Q), C, P): the state
+        transition, the Cholesky factor of the process noise, the output row and the
+        stationary state covariance (Q and P are positive definite: one noise input drives
+        both states of this controllable pair)."""
         a = 1.0 / L
         A = np.array([[0.0, 1.0], [-a * a, -2.0 * a]])
         B = np.array([[0.0], [1.0]])
@@ -149,11 +152,12 @@ class DrydenTurbulence:
         var = float(C @ P @ C)
         k = sigma / np.sqrt(var) if var > 0 else 0.0
         Qs = 0.5 * (Q + Q.T) * k * k
-        return Phi, np.linalg.cholesky(Qs + 1e-300 * np.eye(n)), C, P * k * k
+        return Phi, np.linalg.cholesky(Qs), C, P * k * k
 
     def _stationary_draw(self, f):
-        Phi, Lq, C, P = f
-        return np.linalg.cholesky(P + 1e-300 * np.eye(2)) @ self.rng.standard_normal(2)
+        """A filter state drawn from its stationary distribution (no start-up transient)."""
+        P = f[3]
+        return np.linalg.cholesky(0.5 * (P + P.T)) @ self.rng.standard_normal(2)
 
     def _next(self):
         su = self.sigma[0]

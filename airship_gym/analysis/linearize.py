@@ -25,7 +25,7 @@ import numpy as np
 
 from airship_gym.analysis.trim import Trim, trim_generalised
 from airship_gym.model.dynamics import derivatives
-from airship_gym.model.state import quat_from_euler
+from airship_gym.model.state import euler_from_quat, quat_from_euler
 from airship_gym.sim import Simulator
 
 __all__ = ["LinearModel", "jacobians", "linearize", "linearize_at", "stability_state_names",
@@ -148,7 +148,8 @@ class _StabilityRHS:
         self.sim, self.trim = sim, trim
         self.flexible = sim.c.variant == 0
         self.n2 = 2 * sim.c.N
-        self.psi0 = 0.0   # trims are level with heading 0
+        self.euler0 = euler_from_quat(trim.x[3:7])     # the trim's attitude (phi, theta, psi)
+        self.psi0 = float(self.euler0[2])
 
     def full_state(self, xi):
         x = self.trim.x.copy()
@@ -195,6 +196,7 @@ def linearize(sim: Simulator, trim: Trim, rel_step: float = 1e-5) -> LinearModel
     rhs = _StabilityRHS(sim, trim)
     names = stability_state_names(sim.c.N, rhs.flexible)
     xi0 = np.zeros(len(names))
+    xi0[0:2] = rhs.euler0[:2]
     xi0[2:8] = trim.x[7:13]
     if rhs.flexible:
         xi0[8:] = trim.x[13:13 + 2 * rhs.n2]

@@ -392,7 +392,7 @@ def stability_sweep(variant: str = "flexible", speeds=None, ship="skyship500",
                     else build(ship, variant, n_modes, **build_kw))
     variant = ("flexible", "rigid", "quasi_static")[sim.c.variant]
     per_plane = {p: [] for p in PLANES}
-    no_trim, coupling, weights = [], 0.0, {}
+    no_trim, coupling, weights, states = [], 0.0, {}, {}
     for v in speeds:
         try:
             lin = linearize(sim, trim_generalised(sim, float(v)))
@@ -409,7 +409,7 @@ def stability_sweep(variant: str = "flexible", speeds=None, ship="skyship500",
             if p not in weights:
                 full_w = _kinetic_weights(sim, lin)
                 weights[p] = np.array([full_w[lin.states.index(s)] for s in sub.states])
-                weights[p + "_states"] = sub.states
+                states[p] = sub.states
     ok = [k for k in range(len(speeds)) if per_plane["longitudinal"][k] is not None]
     if not ok:
         raise RuntimeError(f"no trim found at any of the speeds {speeds.tolist()}")
@@ -417,7 +417,7 @@ def stability_sweep(variant: str = "flexible", speeds=None, ship="skyship500",
     tracks = []
     for p in PLANES:
         lam, vecs = per_plane[p][ref]
-        labels = _label_roots(p, lam, vecs, weights[p + "_states"], weights[p])
+        labels = _label_roots(p, lam, vecs, states[p], weights[p])
 
         def eig_at(v, p=p):
             try:

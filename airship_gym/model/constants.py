@@ -119,9 +119,7 @@ class ModelConstants(NamedTuple):
 
     def packed(self) -> np.ndarray:
         """The buffer ``pk`` these fields give."""
-        d = self._asdict()
-        d["n_v"], d["n_f"], d["n_t"] = self.xv.shape[0], self.nF.shape[0], self.rT.shape[0]
-        return pack(d)
+        return pack(self._asdict())
 
 
 def in_air_max_frequency(c: ModelConstants) -> float:

@@ -1,7 +1,7 @@
 """The equations of motion, Eq. (3): ``derivatives(x, u, gen, wind_e, c) -> x_dot``.
 
 The one right-hand side every caller uses (simulator, environments, trim, linearisation).
-Compiled with numba; ``derivatives_batch`` runs many airships over the same function.
+Compiled with numba; ``sim.Simulator.step_batch`` runs many airships over the same function.
 
 ### Derivation of M_sys, F_I, M_I, Q_I
 From the kinetic energy of the mass elements with the velocity field of Eq. (2), corrected as
@@ -50,7 +50,7 @@ velocity (NED) at the points listed in :mod:`constants`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from airship_gym.model.forces.axial_drag import axial_drag
 from airship_gym.model.forces.controls import controls
@@ -79,7 +79,7 @@ from airship_gym.model.packed import (
     VARIANT,
 )
 
-__all__ = ["derivatives", "derivatives_batch", "term_forces", "quasi_static_q",
+__all__ = ["derivatives", "term_forces", "quasi_static_q",
            "system_mass_matrix", "inertial", "inertia_parts", "solve_spd", "n_wind_points"]
 
 # rows of term_forces: TERMS of constants.py, then the inertial term
@@ -277,6 +277,16 @@ def _air_relative(v0, R, wind_e):
 
 
 @njit(cache=True, inline="always")
+def _gravity_buoyancy(out, gx, gy, gz, q, c):
+    """Gravity and aerostatics (the enabled ones) into their rows of ``out``."""
+    oEn = int(c[O_ENABLED])
+    if c[oEn + T_GRAV] != 0.0:
+        gravity(out, T_GRAV, gx, gy, gz, q, c)
+    if c[oEn + T_BUOY] != 0.0:
+        buoyancy(out, T_BUOY, gx, gy, gz, q, c)
+
+
+@njit(cache=True, inline="always")
 def _aero_terms(out, vrel, omega, q, qd, c):
     """Potential flow, viscous, fins, hull due to fins and axial drag into their rows of
     ``out``; returns the fins' incidence state (fin_incidence)."""
@@ -325,14 +335,10 @@ def quasi_static_q(vrel, omega, gx, gy, gz, c):
     """
     n2 = 2 * int(c[N_MODES])
     n = 6 + n2
-    oEn = int(c[O_ENABLED])
     zero = np.zeros(n2)
     q = np.zeros(n2)
     rows = np.zeros((N_ROWS, n))
-    if c[oEn + T_GRAV] != 0.0:
-        gravity(rows, T_GRAV, gx, gy, gz, zero, c)
-    if c[oEn + T_BUOY] != 0.0:
-        buoyancy(rows, T_BUOY, gx, gy, gz, zero, c)
+    _gravity_buoyancy(rows, gx, gy, gz, zero, c)
     Qfix = rows[T_GRAV, 6:] + rows[T_BUOY, 6:]
     r = np.empty(n2)
     r2 = np.empty(n2)
@@ -381,10 +387,7 @@ def _fill_rows(out, x, u, wind_e, R, c):
     q_aero = q
     if variant == 2:
         q_aero, ok = quasi_static_q(vrel, omega, gx, gy, gz, c)
-    if c[oEn + T_GRAV] != 0.0:
-        gravity(out, T_GRAV, gx, gy, gz, q, c)
-    if c[oEn + T_BUOY] != 0.0:
-        buoyancy(out, T_BUOY, gx, gy, gz, q, c)
+    _gravity_buoyancy(out, gx, gy, gz, q, c)
     if c[oEn + T_THRUST] != 0.0:
         thrust(out, T_THRUST, u, q, c)
     fs = _aero_terms(out, vrel, omega, q_aero, qd, c)
@@ -490,13 +493,3 @@ def derivatives(x, u, gen, wind_e, c):
         solve_spd(M, rhs, 6)        # rigid-body block only (q = 0 in M_sys)
         xd[7:13] = rhs[0:6]
     return xd
-
-
-@njit(cache=True, parallel=True)
-def derivatives_batch(X, U, GEN, WIND, c):
-    """derivatives() for B airships at once: X (B, n), U (B, n_u), GEN (B, 6+2N),
-    WIND (B, n_wind, 3), one compiled call over the same function (threads over B)."""
-    out = np.empty_like(X)
-    for b in prange(X.shape[0]):
-        out[b] = derivatives(X[b], U[b], GEN[b], WIND[b], c)
-    return out

@@ -1,4 +1,4 @@
-"""Small compiled helpers: cross products, rotations, small matrix-vector products.
+"""Small compiled helpers: the body-to-NED rotation and adding a term's force and moment.
 
 The local velocity of Eq. (11) is written out in scalars where it is used (hull_viscous,
 fins.fin_incidence), to avoid temporaries in the hot loops."""
@@ -8,17 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["cross", "dcm_body_to_ned", "mv", "dot"]
-
-
-@njit(cache=True, inline="always")
-def cross(a, b):
-    """a x b for 3-vectors."""
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
+__all__ = ["dcm_body_to_ned", "add_wrench"]
 
 
 @njit(cache=True, inline="always")
@@ -39,21 +29,11 @@ def dcm_body_to_ned(qt):
 
 
 @njit(cache=True, inline="always")
-def mv(A, x):
-    """A @ x by explicit loops (numba's @ calls BLAS, slow for the tiny matrices here)."""
-    n, m = A.shape
-    out = np.zeros(n)
-    for i in range(n):
-        s = 0.0
-        for j in range(m):
-            s += A[i, j] * x[j]
-        out[i] = s
-    return out
-
-
-@njit(cache=True, inline="always")
-def dot(a, b):
-    s = 0.0
-    for i in range(a.shape[0]):
-        s += a[i] * b[i]
-    return s
+def add_wrench(out, row, Fx, Fy, Fz, Mx, My, Mz):
+    """out[row, 0:6] += (F, M): the body-frame force and moment of one term."""
+    out[row, 0] += Fx
+    out[row, 1] += Fy
+    out[row, 2] += Fz
+    out[row, 3] += Mx
+    out[row, 4] += My
+    out[row, 5] += Mz

@@ -95,3 +95,18 @@ def test_statespace_export(rigid_sim):
     assert ss.output_labels == lin.outputs
     np.testing.assert_allclose(np.sort_complex(control.poles(ss)),
                                np.sort_complex(lin.eigenvalues()), atol=1e-9)
+
+
+def test_linearisation_about_a_physical_trim_uses_its_attitude(flex_sim):
+    """About trim_level (theta != 0) the stability state starts at the trim's Euler angles,
+    so the right-hand side vanishes there: the model is linearised about the equilibrium."""
+    from airship_gym.analysis.linearize import _StabilityRHS
+    from airship_gym.analysis.trim import trim_level
+
+    tr = trim_level(flex_sim, 30.0)
+    lin = linearize(flex_sim, tr)
+    rhs = _StabilityRHS(flex_sim, tr)
+    assert abs(rhs.euler0[1]) > 1e-3                  # the trim is pitched
+    xi0 = np.concatenate([rhs.euler0[:2], tr.x[7:13], tr.x[13:21]])
+    np.testing.assert_allclose(rhs(xi0, tr.u), 0.0, atol=1e-6)
+    assert lin.plane_coupling() < 1e-10

@@ -6,6 +6,7 @@ import numpy as np
 from numba import njit
 
 from airship_gym.model.forces.fins import F_UX
+from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import (
     AXIAL_H,
     CDF0,
@@ -47,6 +48,4 @@ def axial_drag(out, row, vrel, fs, q, c):
         Fx += Ff
         My += (c[oR + 3 * k + 2] + dz) * Ff
         Mz += -(c[oR + 3 * k + 1] + dy) * Ff
-    out[row, 0] += Fx
-    out[row, 4] += My
-    out[row, 5] += Mz
+    add_wrench(out, row, Fx, 0.0, 0.0, 0.0, My, Mz)

@@ -6,6 +6,7 @@ import numpy as np
 from numba import njit
 
 from airship_gym.model.forces.fins import F_Q0, F_UX, F_UY, F_UZ
+from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import (
     DCD_FLAP,
     DCL_DDELTA,
@@ -48,12 +49,7 @@ def controls(out, row, u, fs, q, c):
         Fy = qs * dCL * delta * c[oN + 3 * k + 1]
         Fz = qs * dCL * delta * c[oN + 3 * k + 2]
         rx, ry, rz = c[oR + 3 * k], c[oR + 3 * k + 1] + dy, c[oR + 3 * k + 2] + dz
-        out[row, 0] += Fx
-        out[row, 1] += Fy
-        out[row, 2] += Fz
-        out[row, 3] += ry * Fz - rz * Fy
-        out[row, 4] += rz * Fx - rx * Fz
-        out[row, 5] += rx * Fy - ry * Fx
+        add_wrench(out, row, Fx, Fy, Fz, ry * Fz - rz * Fy, rz * Fx - rx * Fz, rx * Fy - ry * Fx)
         for i in range(N):
             ps = c[oPs + i]
             out[row, 6 + i] += ps * Fy

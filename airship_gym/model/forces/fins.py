@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import (
     FIN_LIFT,
     FIN_S1,
@@ -95,11 +96,7 @@ def _fin_term(out, row, fs, factor, force_int, x1, s1, o_modal, q, c):
         Mx += q[i] * md * cz - q[N + i] * md * cy
         out[row, 6 + i] += md * cy
         out[row, 6 + N + i] += md * cz
-    out[row, 1] += Fy
-    out[row, 2] += Fz
-    out[row, 3] += Mx
-    out[row, 4] += My
-    out[row, 5] += Mz
+    add_wrench(out, row, 0.0, Fy, Fz, Mx, My, Mz)
 
 
 @njit(cache=True, inline="always")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from numba import njit
 
+from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import GRAV, MASS, N_MODES, O_I_AS, O_P, O_S0, RHO, VOL
 
 
@@ -28,12 +29,8 @@ def gravity(out, row, gx, gy, gz, q, c):
         Sy += q[i] * p1
         Sz += q[i] * p2
         out[row, 6 + i] += g * (gx * p0 + gy * p1 + gz * p2)
-    out[row, 0] += Fx
-    out[row, 1] += Fy
-    out[row, 2] += Fz
-    out[row, 3] += (Sy * Fz - Sz * Fy) / m
-    out[row, 4] += (Sz * Fx - Sx * Fz) / m
-    out[row, 5] += (Sx * Fy - Sy * Fx) / m
+    add_wrench(out, row, Fx, Fy, Fz, (Sy * Fz - Sz * Fy) / m, (Sz * Fx - Sx * Fz) / m,
+               (Sx * Fy - Sy * Fx) / m)
 
 
 @njit(cache=True, inline="always")
@@ -51,9 +48,4 @@ def buoyancy(out, row, gx, gy, gz, q, c):
         uy += q[i] * i1
         uz += q[i] * i2
         out[row, 6 + i] += Fx * i0 + Fy * i1 + Fz * i2
-    out[row, 0] += Fx
-    out[row, 1] += Fy
-    out[row, 2] += Fz
-    out[row, 3] += uy * Fz - uz * Fy
-    out[row, 4] += uz * Fx - ux * Fz
-    out[row, 5] += ux * Fy - uy * Fx
+    add_wrench(out, row, Fx, Fy, Fz, uy * Fz - uz * Fy, uz * Fx - ux * Fz, ux * Fy - uy * Fx)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import N_MODES, N_V, O_VTAB
 
 
@@ -59,8 +60,4 @@ def hull_viscous(out, row, vrel, omega, q, qd, c):
             ps = c[o + 3 + i]
             out[row, 6 + i] += ps * fy
             out[row, 6 + N + i] += ps * fz
-    out[row, 1] += Fy
-    out[row, 2] += Fz
-    out[row, 3] += Mx
-    out[row, 4] += My
-    out[row, 5] += Mz
+    add_wrench(out, row, 0.0, Fy, Fz, Mx, My, Mz)

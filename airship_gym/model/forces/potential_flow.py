@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import N_MODES, O_M_QQ, O_M_QS, O_M_RQ, O_M_RR, O_M_RS, O_M_SS
 
 
@@ -104,11 +105,12 @@ def potential_nonlinear(out, row, vrel, omega, q, qd, c):
         b += q[j] * sq_qd + u0 * q[j] * ss_q
         out[row, 6 + j] += -u0 * qs_qd + u0 * sq_qd + u0 * u0 * ss_q + u0 * sr_v
     gFx, gFy, gFz = g[0], g[1], g[2]
-    out[row, 0] += -(wy * gFz - wz * gFy) - u0 * g[6] - a
-    out[row, 1] += -(wz * gFx - wx * gFz) - u0 * g[7] - b * wz
-    out[row, 2] += -(wx * gFy - wy * gFx) - u0 * g[8] + b * wy
     hx, hy, hz = gFx + b, gFy, gFz
     gMx, gMy, gMz = g[3], g[4], g[5]
-    out[row, 3] += -(vy * hz - vz * hy) - (wy * gMz - wz * gMy) - u0 * g[9]
-    out[row, 4] += -(vz * hx - vx * hz) - (wz * gMx - wx * gMz) - u0 * g[10]
-    out[row, 5] += -(vx * hy - vy * hx) - (wx * gMy - wy * gMx) - u0 * g[11]
+    add_wrench(out, row,
+               -(wy * gFz - wz * gFy) - u0 * g[6] - a,
+               -(wz * gFx - wx * gFz) - u0 * g[7] - b * wz,
+               -(wx * gFy - wy * gFx) - u0 * g[8] + b * wy,
+               -(vy * hz - vz * hy) - (wy * gMz - wz * gMy) - u0 * g[9],
+               -(vz * hx - vx * hz) - (wz * gMx - wx * gMz) - u0 * g[10],
+               -(vx * hy - vy * hx) - (wx * gMy - wy * gMx) - u0 * g[11])

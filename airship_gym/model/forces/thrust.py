@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import N_MODES, N_T, O_PSIT, O_RT
 
 
@@ -27,8 +28,4 @@ def thrust(out, row, u, q, c):
             ry += q[i] * ps
             rz += q[N + i] * ps
             out[row, 6 + N + i] += ps * Fz        # F_y = 0: lateral modes get nothing
-        out[row, 0] += Fx
-        out[row, 2] += Fz
-        out[row, 3] += ry * Fz
-        out[row, 4] += rz * Fx - rx * Fz
-        out[row, 5] += -ry * Fx
+        add_wrench(out, row, Fx, 0.0, Fz, ry * Fz, rz * Fx - rx * Fz, -ry * Fx)
