@@ -10,9 +10,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from airship_gym.integrators import rk4_combine
+from airship_gym.integrators import rk4_accumulate, rk4_finish, rk4_stage
 from airship_gym.model.constants import TERMS, ModelConstants, build, in_air_max_frequency
-from airship_gym.model.dynamics import derivatives, n_wind_points, term_forces
+from airship_gym.model.dynamics import (
+    derivatives,
+    derivatives_into,
+    n_wind_points,
+    term_forces,
+    work_size,
+)
 from airship_gym.model.state import StateLayout
 
 __all__ = ["Simulator", "SimulationError", "DEFAULT_DT", "RK4_OMEGA_DT_LIMIT"]
@@ -34,15 +40,48 @@ def _normalise_quat(x):
 
 @njit(cache=True)
 def _substeps(x, u, gen, wind, c, dt, n):
-    """n RK4 steps of derivatives() with u, gen and wind held; quaternion renormalised."""
+    """n RK4 steps of derivatives() with u, gen and wind held; quaternion renormalised.
+    Advances x in place (and returns it); the stage slope, the stage argument, the stage sum
+    and the right-hand side's temporaries live in four work arrays allocated once per call."""
+    xt = np.empty_like(x)
+    acc = np.empty_like(x)
+    k = np.empty_like(x)
+    wk = np.empty(work_size(c))
+    h2 = 0.5 * dt
     for _ in range(n):
-        k1 = derivatives(x, u, gen, wind, c)
-        k2 = derivatives(x + 0.5 * dt * k1, u, gen, wind, c)
-        k3 = derivatives(x + 0.5 * dt * k2, u, gen, wind, c)
-        k4 = derivatives(x + dt * k3, u, gen, wind, c)
-        x = rk4_combine(x, k1, k2, k3, k4, dt)
+        derivatives_into(k, x, u, gen, wind, c, wk)
+        rk4_accumulate(acc, k, 0.0)
+        rk4_stage(xt, x, k, h2)
+        derivatives_into(k, xt, u, gen, wind, c, wk)
+        rk4_accumulate(acc, k, 2.0)
+        rk4_stage(xt, x, k, h2)
+        derivatives_into(k, xt, u, gen, wind, c, wk)
+        rk4_accumulate(acc, k, 2.0)
+        rk4_stage(xt, x, k, dt)
+        derivatives_into(k, xt, u, gen, wind, c, wk)
+        rk4_accumulate(acc, k, 1.0)
+        rk4_finish(x, acc, dt)
         _normalise_quat(x)
     return x
+
+
+@njit(cache=True, inline="always")
+def _all_finite(a):
+    for v in a.flat:
+        if not np.isfinite(v):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _step_checked(x, u, gen, wind, c, dt, n):
+    """One control step with the finiteness checks compiled in (they cost ~10 us per step
+    as NumPy reductions from Python). Returns (x_new, status): 0 ok, 1 a non-finite input
+    (x is returned unchanged; the caller names the entry), 2 the model diverged."""
+    if not (_all_finite(x) and _all_finite(u) and _all_finite(gen) and _all_finite(wind)):
+        return x, 1
+    xn = _substeps(x.copy(), u, gen, wind, c, dt, n)
+    return xn, 0 if _all_finite(xn) else 2
 
 
 @njit(cache=True, parallel=True)
@@ -97,8 +136,13 @@ class Simulator:
 
     # ------------------------------------------------------------------ checks
     def _check(self, x, u, gen, wind, batch: bool = False):
-        """Shapes and finiteness of the inputs (the fast path is one sum per array: any NaN or
-        inf makes it non-finite; only then are the entries searched and named)."""
+        """Shapes and finiteness of the inputs (:meth:`_shapes`, then :meth:`_finite`)."""
+        x, u, gen, wind = self._shapes(x, u, gen, wind, batch)
+        self._finite(x, u, gen, wind)
+        return x, u, gen, wind
+
+    def _shapes(self, x, u, gen, wind, batch: bool = False):
+        """Contiguous float arrays of the right shapes (the default gen and wind are zeros)."""
         lay = self.layout
         x = np.ascontiguousarray(x, dtype=float)
         u = np.ascontiguousarray(u, dtype=float)
@@ -110,13 +154,6 @@ class Simulator:
         if u.shape != shape_u:
             raise SimulationError(f"input must have shape {shape_u} ({lay.input_names()}), "
                                   f"got {u.shape}")
-        if not np.isfinite(x.sum() + u.sum()):
-            for name, arr, names in (("state", x, lay.names), ("input", u, lay.input_names)):
-                bad = ~np.isfinite(arr)
-                if bad.any():   # names are built only here, not on every step
-                    idx = np.argwhere(bad)[0]
-                    raise SimulationError(f"{name} has a non-finite value: "
-                                          f"{names()[idx[-1]]} = {arr[tuple(idx)]}")
         n_gen = self._zero_gen.size
         if gen is None:
             gen = np.zeros((nb, n_gen)) if batch else self._zero_gen
@@ -126,8 +163,6 @@ class Simulator:
             if gen.shape != want_g:
                 raise SimulationError(f"generalised input must have shape {want_g} "
                                       f"(F, M, Q), got {gen.shape}")
-            if not np.isfinite(gen.sum()):
-                raise SimulationError("generalised input must be finite")
         if wind is None:
             wind = np.zeros((nb, *self._zero_wind.shape)) if batch else self._zero_wind
         else:
@@ -136,9 +171,24 @@ class Simulator:
             if wind.shape != want_w:
                 raise SimulationError(f"wind must have shape {want_w} (c.v., viscous stations,"
                                       f" fin quarter chords; NED m/s), got {wind.shape}")
-            if not np.isfinite(wind.sum()):
-                raise SimulationError("wind must be finite")
         return x, u, gen, wind
+
+    def _finite(self, x, u, gen, wind):
+        """Raise naming the first non-finite entry (the fast path is one sum per array: any
+        NaN or inf makes it non-finite; only then are the entries searched and named)."""
+        if np.isfinite(x.sum() + u.sum() + gen.sum() + wind.sum()):
+            return
+        lay = self.layout
+        for name, arr, names in (("state", x, lay.names), ("input", u, lay.input_names)):
+            bad = ~np.isfinite(arr)
+            if bad.any():   # names are built only here, not on every step
+                idx = np.argwhere(bad)[0]
+                raise SimulationError(f"{name} has a non-finite value: "
+                                      f"{names()[idx[-1]]} = {arr[tuple(idx)]}")
+        if not np.isfinite(gen).all():
+            raise SimulationError("generalised input must be finite")
+        if not np.isfinite(wind).all():
+            raise SimulationError("wind must be finite")
 
     def _check_result(self, x, t_label="step"):
         if not np.isfinite(x).all():
@@ -155,9 +205,11 @@ class Simulator:
 
     def step(self, x, u, wind=None, gen=None) -> np.ndarray:
         """Advance one control interval; returns the new state."""
-        x, u, gen, wind = self._check(x, u, gen, wind)
-        return self._check_result(_substeps(x.copy(), u, gen, wind, self.c.pk, self.dt,
-                                            self.substeps))
+        x, u, gen, wind = self._shapes(x, u, gen, wind)
+        xn, status = _step_checked(x, u, gen, wind, self.c.pk, self.dt, self.substeps)
+        if status == 1:
+            self._finite(x, u, gen, wind)
+        return self._check_result(xn) if status else xn
 
     def step_batch(self, X, U, WIND=None, GEN=None) -> np.ndarray:
         """Advance B airships one control interval: X (B, n), U (B, n_u)."""

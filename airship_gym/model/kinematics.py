@@ -8,14 +8,21 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["dcm_body_to_ned", "add_wrench"]
+__all__ = ["dcm_body_to_ned", "dcm_into", "add_wrench"]
 
 
 @njit(cache=True, inline="always")
 def dcm_body_to_ned(qt):
     """Rotation matrix R (3, 3) with v_ned = R v_body, from a unit quaternion (scalar first)."""
-    q0, q1, q2, q3 = qt[0], qt[1], qt[2], qt[3]
     R = np.empty((3, 3))
+    dcm_into(R, qt)
+    return R
+
+
+@njit(cache=True, inline="always")
+def dcm_into(R, qt):
+    """:func:`dcm_body_to_ned` into a given (3, 3) array."""
+    q0, q1, q2, q3 = qt[0], qt[1], qt[2], qt[3]
     R[0, 0] = 1 - 2 * (q2 * q2 + q3 * q3)
     R[0, 1] = 2 * (q1 * q2 - q0 * q3)
     R[0, 2] = 2 * (q1 * q3 + q0 * q2)
@@ -25,7 +32,6 @@ def dcm_body_to_ned(qt):
     R[2, 0] = 2 * (q1 * q3 - q0 * q2)
     R[2, 1] = 2 * (q2 * q3 + q0 * q1)
     R[2, 2] = 1 - 2 * (q1 * q1 + q2 * q2)
-    return R
 
 
 @njit(cache=True, inline="always")

@@ -31,10 +31,18 @@ F_Q0, F_ALPHA, F_UX, F_UY, F_UZ = range(5)
 
 @njit(cache=True, inline="always")
 def fin_incidence(vrel, omega, q, qd, c):
+    """:func:`fin_incidence_into` into a new (n_f, 5) array."""
+    fs = np.empty((int(c[N_F]), 5))
+    fin_incidence_into(fs, vrel, omega, q, qd, c)
+    return fs
+
+
+@njit(cache=True, inline="always")
+def fin_incidence_into(fs, vrel, omega, q, qd, c):
     """Local velocity, q0 and alpha_F of every fin at its quarter-chord centre (Eqs. 11, 26).
 
     ``vrel`` (n_wind, 3): air-relative body velocity at the wind points (the fins' rows follow
-    the viscous stations). Returns ``fs`` (n_f, 5): columns q0, alpha_F, v_d (3). alpha_F is
+    the viscous stations). Fills ``fs`` (n_f, 5): columns q0, alpha_F, v_d (3). alpha_F is
     signed so that alpha_F > 0 gives a normal force along +n_F: the air meets the fin from the
     side the fin moves away from, alpha_F = atan(-v_nd / u_d) (the paper does not print the
     sign convention of v_nd). |u_d| keeps the law continuous through hover; the linear lift law
@@ -47,7 +55,6 @@ def fin_incidence(vrel, omega, q, qd, c):
     w0 = 1 + int(c[N_V])
     oN, oR, oPs, oDPs = int(c[O_NF]), int(c[O_RC4]), int(c[O_PSIC4]), int(c[O_DPSIC4])
     rho = c[RHO]
-    fs = np.empty((nf, 5))
     p_, q_, r_ = omega[0], omega[1], omega[2]
     ty = tz = sy = sz = 0.0
     for i in range(N):
@@ -65,7 +72,6 @@ def fin_incidence(vrel, omega, q, qd, c):
         fs[k, F_Q0] = 0.5 * rho * (vx * vx + vy * vy + vz * vz)
         fs[k, F_ALPHA] = np.arctan2(-vn, np.abs(vx))
         fs[k, F_UX], fs[k, F_UY], fs[k, F_UZ] = vx, vy, vz
-    return fs
 
 
 @njit(cache=True, inline="always")

@@ -56,10 +56,10 @@ def added_mass_matrix(q, c):
 
 
 @njit(cache=True, inline="always")
-def potential_nonlinear(out, row, vrel, omega, q, qd, c):
+def potential_nonlinear(out, row, vrel, omega, q, qd, c, g):
     """[F_P,non, M_P,non, Q_P,non] of Eqs. (18)-(20); v0 = vrel[0] relative to the air at the
     c.v., u0 = v0[0] its instantaneous forward component. The first term of M_P,non is the
-    Munk moment.
+    Munk moment. ``g`` (12,): scratch space (overwritten).
 
     Eqs. (18)-(19) regrouped (e1 = [1, 0, 0]; M_rr11 the upper-left 3x3 block of M_rr, M_rq1
     the upper three rows of M_rq, and so on)::
@@ -79,7 +79,7 @@ def potential_nonlinear(out, row, vrel, omega, q, qd, c):
     u0 = vx
     vw = (vx, vy, vz, wx, wy, wz)
     # g[a] = g_F, g[3 + a] = g_M, g[6 + a] = M_rs1 qd, g[9 + a] = M_rs2 qd
-    g = np.zeros(12)
+    g[:] = 0.0
     for i in range(6):
         s = 0.0
         for b in range(6):
