@@ -18,6 +18,7 @@ from typing import Any, get_args, get_origin, get_type_hints
 import numpy as np
 
 from airship_gym.params.schema import (
+    Actuators,
     Aerodynamics,
     Airship,
     Environment,
@@ -85,6 +86,7 @@ def airship_from_dict(raw: dict[str, Any], label: str = "<dict>") -> Airship:
         "structure": Structure,
         "aerodynamics": Aerodynamics,
         "fins": Fins,
+        "actuators": Actuators,
     }
     known = set(top) | {"thrusters", "mass"}
     for key in tables:

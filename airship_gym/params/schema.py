@@ -130,6 +130,19 @@ class Thruster:
 
 
 @dataclass(frozen=True)
+class Actuators:
+    """First-order lag with a rate limit for each actuator group (the environment layer's
+    actuator model; the physics takes the actual positions as inputs)."""
+
+    surface_time_constant: float = _f("s", gt=0.0, doc="elevator and rudder servo lag")
+    surface_rate_deg_s: float = _f("deg/s", gt=0.0, doc="elevator and rudder rate limit")
+    thrust_time_constant: float = _f("s", gt=0.0, doc="propulsor thrust lag")
+    thrust_rate: float = _f("N/s", gt=0.0, doc="thrust rate limit per propulsor")
+    vector_time_constant: float = _f("s", gt=0.0, doc="thrust-vector swivel lag")
+    vector_rate_deg_s: float = _f("deg/s", gt=0.0, doc="thrust-vector swivel rate limit")
+
+
+@dataclass(frozen=True)
 class MassComponent:
     """One contribution to the mass distribution.
 
@@ -164,6 +177,7 @@ class Airship:
     fins: Fins
     thrusters: tuple[Thruster, ...]
     mass_components: tuple[MassComponent, ...]
+    actuators: Actuators
     source: str = field(default="", metadata={"internal": True})
 
     @property

@@ -1,0 +1,530 @@
+"""The environment core: B airships, their actuators, wind, loads, rewards and observations.
+
+One implementation serves both the single environment (B = 1) and the native vector
+environment (B = num_envs), so the two cannot drift apart; the physics underneath is the one
+compiled right-hand side (``Simulator.step_rows``). Every random draw of airship ``b`` comes
+from its own ``numpy.random.Generator`` (``rngs[b]``), in the same order in both, so a vector
+row seeded ``s + b`` reproduces a single environment seeded ``s + b`` bit for bit.
+
+### Actuators
+Each channel is a first-order lag with a rate limit, advanced once per control step (the
+command is held over the step; exact discretisation of the lag, then the rate limit)::
+
+    y+ = c + (y - c) exp(-T / tau),   |y+ - y| <= rate T
+
+with tau and rate from the airship file's ``[actuators]`` table. The physics holds the
+resulting position over the step's RK4 substeps (zero-order hold).
+
+### Action mapping ([-1, 1] -> physical)
+elevator, rudder: a delta_max (the file's fin max_deflection); thrust: (a + 1) / 2 T_max per
+propulsor (both propulsors alike); vector: a mu_max. Channels a task does not drive hold their
+trim values. Out-of-range actions are clipped; a non-finite action raises ``ValueError``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from airship_gym.analysis.trim import TrimError, trim_level
+from airship_gym.envs import kernels
+from airship_gym.envs.tasks import (
+    CHANNELS,
+    DEFAULT_REWARD_WEIGHTS,
+    DOMAIN_RANDOMISATION,
+    TASKS,
+    TRACK_SCALES,
+    TRACKED,
+)
+from airship_gym.model.constants import build
+from airship_gym.model.dynamics import term_forces
+from airship_gym.model.geometry import Geometry
+from airship_gym.model.kinematics import dcm_body_to_ned
+from airship_gym.model.loads import bending_loads
+from airship_gym.model.state import euler_from_quat, quat_from_euler
+from airship_gym.model.structure import beam_modes, mass_cloud
+from airship_gym.params.io import load_airship
+from airship_gym.sim import SimulationError, Simulator
+from airship_gym.wind import (
+    DiscreteGust,
+    DrydenTurbulence,
+    SteadyWind,
+    WindField,
+    dryden_low_altitude,
+    wind_points_x,
+)
+
+__all__ = ["AirshipCore", "ELASTIC_OBS", "START_ALTITUDE", "START_SPEEDS", "STATUS"]
+
+# kernels.measure's status codes: what ended the episode (0: it goes on)
+STATUS = ("", "diverged", "wrinkling", "envelope", "time_limit")
+
+ELASTIC_OBS = ("bending", "modal", "none")
+START_ALTITUDE = 300.0                           # m (about 1000 ft)
+START_SPEEDS = tuple(18.0 + 0.5 * k for k in range(21))   # m/s, trim speeds 18-28 m/s
+# flight envelope: leaving it ends the episode (loss of control)
+ENVELOPE = {"roll": math.radians(45.0), "pitch": math.radians(30.0), "airspeed": (5.0, 50.0),
+            "altitude_band": 300.0}
+OBS_SCALES = {"airspeed_error": 5.0, "altitude_error": 50.0, "heading_error": math.pi,
+              "u": 30.0, "v": 5.0, "w": 5.0, "rate": 0.2, "angle": 0.5}
+METRIC_NOT_DEFINED = -1.0    # rise/settling time and overshoot without a commanded change
+
+
+@dataclass(frozen=True)
+class HullDrawing:
+    """What the renderer needs of the hull: stations eps [m] from the nose, radius R [m],
+    mode shapes psi (N, n) at those stations, fin root/tip stations, the c.v. station."""
+
+    eps: np.ndarray
+    R: np.ndarray
+    psi: np.ndarray
+    fin_eps: tuple
+    fin_span: float
+    eps_cv: float
+
+
+@functools.lru_cache(maxsize=8)
+def _model(ship: str, variant: str, n_modes: int):
+    """(airship, constants, bending loads, hull drawing) of one model, built once per
+    process."""
+    airship = load_airship(ship)
+    c = build(airship, variant, n_modes)
+    geom = Geometry(airship)
+    modes = beam_modes(geom, mass_cloud(geom), n_modes)
+    eps = np.linspace(0.0, airship.hull.length, 81)
+    f = airship.fins
+    draw = HullDrawing(eps=eps, R=geom.hull.radius(eps), psi=modes.psi(eps),
+                       fin_eps=(f.root_le_station, f.root_le_station + f.root_chord,
+                                f.root_le_station + f.tip_le_offset,
+                                f.root_le_station + f.tip_le_offset + f.tip_chord),
+                       fin_span=f.semispan, eps_cv=float(geom.eps_cv))
+    return airship, c, bending_loads(geom, modes), draw
+
+
+_MASS_FIELDS = ("m", "S0", "J0", "P", "A", "J1", "E", "H0", "C", "G", "M33")
+_AIR_FIELDS = ("M_rr", "M_rq", "M_qq", "M_rs", "M_qs", "M_ss")
+
+
+def randomised_constants(c, et: float, mass: float, rho: float):
+    """Constants with the stiffness, every mass integral and the air density scaled.
+
+    Exact for these uniform factors: EI = pi R^3 ET scales K and leaves the mode shapes; a
+    uniform mass factor scales every mass integral (and M_sys) and leaves the shapes; the
+    added-mass matrices and the viscous coefficients are proportional to rho (the viscous
+    table is rebuilt from rho by ``replace``)."""
+    f = {"K": c.K * et, "rho": c.rho * rho}
+    for k in _MASS_FIELDS:
+        f[k] = getattr(c, k) * mass
+    for k in _AIR_FIELDS:
+        f[k] = getattr(c, k) * rho
+    return c.replace(**f)
+
+
+def _wrap(a):
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+class AirshipCore:
+    """B airships of one task (see :mod:`airship_gym.envs.flex_airship` for the meaning of
+    every argument)."""
+
+    def __init__(self, num: int, task: str = "full", *, variant: str = "flexible",
+                 ship: str = "skyship500", n_modes: int = 2, control_rate: float = 10.0,
+                 dt: float = 0.01, episode_seconds: float = 60.0, reward_weights=None,
+                 elastic_obs: str = "bending", n_sensors: int = 4, load_limit: float = 0.7,
+                 wind_ned=(0.0, 0.0, 0.0), turbulence_w20: float | None = None,
+                 gust: bool | None = None, domain_randomisation=False):
+        if task not in TASKS:
+            raise ValueError(f"unknown task {task!r}; known: {sorted(TASKS)}")
+        if elastic_obs not in ELASTIC_OBS:
+            raise ValueError(f"elastic_obs must be one of {ELASTIC_OBS}, got {elastic_obs!r}")
+        if not (np.isfinite(control_rate) and control_rate > 0):
+            raise ValueError(f"control_rate must be > 0 Hz, got {control_rate!r}")
+        if not (np.isfinite(episode_seconds) and episode_seconds > 0):
+            raise ValueError(f"episode_seconds must be > 0, got {episode_seconds!r}")
+        if not 0.0 < load_limit <= 1.0:
+            raise ValueError(f"load_limit must be in (0, 1], got {load_limit!r}")
+        if int(n_sensors) < 1:
+            raise ValueError(f"n_sensors must be >= 1, got {n_sensors!r}")
+        self.task = TASKS[task]
+        self.num = int(num)
+        self.airship, c0, self.loads, self.drawing = _model(ship, variant, int(n_modes))
+        self.variant = variant
+        self.sim = Simulator(c0, dt=dt, control_dt=1.0 / control_rate)
+        self.c0 = c0
+        self.T = self.sim.control_dt
+        self.max_steps = int(round(episode_seconds * control_rate))
+        w = dict(DEFAULT_REWARD_WEIGHTS)
+        w["load"] = self.task.load_weight
+        for k, v in dict(reward_weights or {}).items():
+            if k not in w:
+                raise ValueError(f"unknown reward term {k!r}; known: {sorted(w)}")
+            if not np.isfinite(v):
+                raise ValueError(f"reward weight {k} must be finite, got {v!r}")
+            w[k] = float(v)
+        self.weights = w
+        self.elastic_obs = elastic_obs
+        self.load_limit = float(load_limit)
+        self.steady = SteadyWind(tuple(float(v) for v in wind_ned))
+        self.w20 = self.task.turbulence_w20 if turbulence_w20 is None else float(turbulence_w20)
+        if not (np.isfinite(self.w20) and self.w20 >= 0):
+            raise ValueError(f"turbulence_w20 must be >= 0 m/s, got {turbulence_w20!r}")
+        self.gust = self.task.gust if gust is None else bool(gust)
+        self.dr = self._dr_ranges(domain_randomisation)
+        self.calm = (not self.w20 and not self.gust and not np.any(self.steady.velocity_ned)
+                     and not (self.dr and self.dr.get("wind_w20", (0, 0))[1] > 0))
+        lay = self.sim.layout
+        self.lay = lay
+        self.N = c0.N
+        self.nT = lay.n_thrusters
+        self.x_wind = wind_points_x(c0)
+        self.n_wind = self.x_wind.size
+        # actuator limits and dynamics (airship file)
+        act = self.airship.actuators
+        self.limits = np.array([c0.max_deflection, c0.max_deflection,
+                                float(np.min(c0.max_thrust)), float(np.min(c0.max_vector))])
+        self.tau = np.array([act.surface_time_constant, act.surface_time_constant,
+                             act.thrust_time_constant, act.vector_time_constant])
+        self.rate = np.array([math.radians(act.surface_rate_deg_s),
+                              math.radians(act.surface_rate_deg_s), act.thrust_rate,
+                              math.radians(act.vector_rate_deg_s)])
+        self.lag = np.exp(-self.T / self.tau)
+        self.active = np.array([ch in self.task.actions for ch in CHANNELS])
+        self.n_act = int(self.active.sum())
+        self.tracked = np.array([q in self.task.tracked for q in TRACKED])
+        self.track_scale = np.array([TRACK_SCALES[q] for q in TRACKED])
+        # sensor stations for the "bending" observation: evenly spread over the load stations
+        k = np.linspace(0, self.loads.eps.size - 1, int(n_sensors) + 2)[1:-1].round().astype(int)
+        self.sensor_idx = k.astype(np.int64)
+        self.sensor_eps = self.loads.eps[k]
+        # modal-observation scales: q_i at which mode i alone reaches M_w somewhere; rates
+        # scaled by the vacuum frequency sqrt(K_ii / M33_ii)
+        qref = 1.0 / np.max(np.abs(self.loads.EI_psi2) / self.loads.M_w, axis=1)
+        self.q_ref = np.concatenate([qref, qref])
+        om = np.sqrt(np.diag(c0.K) / np.diag(c0.M33)) if self.N else np.zeros(0)
+        self.qd_ref = self.q_ref * om
+        self.obs_names = self._obs_names()
+        self.act_names = [ch for ch in CHANNELS if ch in self.task.actions]
+        self._trims: dict = {}
+        self._alloc()
+
+    # ------------------------------------------------------------------ setup
+    @staticmethod
+    def _dr_ranges(dr):
+        if dr is False or dr is None:
+            return {}
+        ranges = dict(DOMAIN_RANDOMISATION)
+        if dr is not True:
+            for k, v in dict(dr).items():
+                if k not in ranges:
+                    raise ValueError(f"unknown domain randomisation {k!r}; known: "
+                                     f"{sorted(ranges)}")
+                lo, hi = (float(v[0]), float(v[1]))
+                if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+                    raise ValueError(f"domain randomisation {k} must be a range lo <= hi, "
+                                     f"got {v!r}")
+                if k != "wind_w20" and lo <= 0:
+                    raise ValueError(f"domain randomisation {k} factors must be > 0, got {v!r}")
+                ranges[k] = (lo, hi)
+        return ranges
+
+    def _obs_names(self):
+        names = ["airspeed_error", "altitude_error", "heading_error", "u", "v", "w", "p", "q",
+                 "r", "roll", "pitch", "elevator", "rudder", "thrust", "vector"]
+        if self.elastic_obs == "bending":
+            for plane in ("vertical", "lateral"):
+                names += [f"bending_{plane}_{e:.1f}m" for e in self.sensor_eps]
+        elif self.elastic_obs == "modal":
+            names += [f"q{i + 1}" for i in range(2 * self.N)]
+            names += [f"q{i + 1}_dot" for i in range(2 * self.N)]
+        return names
+
+    def _alloc(self):
+        B, n = self.num, self.lay.n
+        self.X = np.zeros((B, n))
+        self.U = np.zeros((B, self.lay.n_u))
+        self.GEN = np.zeros((B, 6 + 2 * self.N))
+        self.WIND = np.zeros((B, self.n_wind, 3))
+        self.act = np.zeros((B, 4))          # actuator positions (physical units)
+        self.trim_act = np.zeros((B, 4))
+        self.a_prev = np.zeros((B, self.n_act))
+        self.cmd = np.zeros((B, 3))          # commanded airspeed, altitude, heading
+        self.start = np.zeros((B, 3))        # their initial values
+        self.k = np.zeros(B, dtype=np.int64)
+        self.et = np.ones(B)
+        self.PK = None
+        self.fields: list = [None] * B
+        self.err_hist = np.zeros((B, self.max_steps + 1, 3))
+        self.val_hist = np.zeros((B, self.max_steps + 1, 3))
+        self.peak_load = np.zeros(B)
+        self.cost_sum = np.zeros(B)
+        self.last_ratio = np.zeros(B)
+        self.last_station_idx = np.zeros(B, dtype=np.int64)
+        self.last_moments = np.zeros((B, 2, self.loads.eps.size))
+        self.trim_a = np.zeros((B, 4))       # trim positions in action units
+        self.obs = np.zeros((B, len(self.obs_names)), dtype=np.float32)
+        self.terms = np.zeros((B, 4))        # reward terms: tracking, effort, rate, load
+        self.flight = np.zeros((B, 5))       # airspeed, altitude, phi, theta, psi
+        self.cost = np.zeros(B)
+        self.reward = np.zeros(B)
+        self.status = np.zeros(B, dtype=np.int64)
+        self._a_shape = (B, self.n_act)
+        env_ = ENVELOPE
+        self._envelope = np.array([env_["roll"], env_["pitch"], *env_["airspeed"],
+                                   START_ALTITUDE, env_["altitude_band"]])
+        self._ok = np.ones(B, dtype=bool)
+        self._all_mask = np.ones(B, dtype=bool)
+        self._pk_shared = self.c0.pk[None, :]
+        self._variant_id = {"flexible": 0, "rigid": 1, "quasi_static": 2}[self.variant]
+        self._active_idx = np.flatnonzero(self.active).astype(np.int64)
+        self._lim = self.rate * self.T
+        self._tracked_f = self.tracked.astype(float)
+        self._weights = np.array([self.weights[k] for k in ("tracking", "effort", "rate",
+                                                            "load")])
+        self._elastic_mode = ELASTIC_OBS.index(self.elastic_obs)
+        self._obs_scale = np.array([OBS_SCALES[k] for k in ("airspeed_error", "altitude_error",
+                                                            "heading_error", "u", "v", "w",
+                                                            "rate", "angle")])
+
+    # ------------------------------------------------------------------ reset
+    def _trim(self, c, airspeed):
+        key = (id(c), airspeed)
+        tr = self._trims.get(key)
+        if tr is None:
+            sim = self.sim if c is self.c0 else Simulator(c, dt=self.sim.dt,
+                                                          control_dt=self.sim.control_dt)
+            try:
+                tr = trim_level(sim, airspeed)
+            except (TrimError, SimulationError) as exc:
+                raise RuntimeError(f"no level trim at {airspeed} m/s for this model: {exc}") \
+                    from exc
+            if c is self.c0:
+                self._trims[key] = tr
+        return tr
+
+    def reset_rows(self, rows, rngs):
+        """Start new episodes in ``rows``, drawing from ``rngs`` (one Generator per row)."""
+        for b, rng in zip(rows, rngs, strict=True):
+            self._reset_row(int(b), rng)
+
+    def _reset_row(self, b, rng):
+        c = self.c0
+        dr = self.dr
+        w20 = self.w20
+        if dr:
+            f = {k: rng.uniform(*dr[k]) for k in ("envelope_ET", "mass_scale", "air_density",
+                                                   "wind_w20")}
+            c = randomised_constants(self.c0, f["envelope_ET"], f["mass_scale"],
+                                     f["air_density"])
+            self.et[b] = f["envelope_ET"]
+            w20 = max(w20, f["wind_w20"])
+            if self.PK is None:
+                self.PK = np.tile(self.c0.pk, (self.num, 1))
+            self.PK[b] = c.pk
+        V0 = float(START_SPEEDS[rng.integers(len(START_SPEEDS))])
+        psi0 = float(rng.uniform(-np.pi, np.pi))
+        tr = self._trim(c, V0)
+        phi, theta, _ = euler_from_quat(tr.x[3:7])
+        x = tr.x.copy()
+        x[3:7] = quat_from_euler(phi, theta, psi0)
+        x[0:3] = (0.0, 0.0, -START_ALTITUDE)
+        self.X[b] = x
+        self.GEN[b] = 0.0
+        nT = self.nT
+        trim_act = np.array([tr.u[0], tr.u[1], tr.u[2:2 + nT].mean(),
+                             tr.u[2 + nT:2 + 2 * nT].mean()])
+        self.trim_act[b] = trim_act
+        self.act[b] = trim_act
+        self._input_row(b)
+        # the agent's previous action: the trim positions in action units
+        self.trim_a[b] = self._to_action(trim_act)
+        self.a_prev[b] = self.trim_a[b, self.active]
+        d = np.zeros(3)
+        for i, q in enumerate(TRACKED):
+            r = self.task.command.get(q, 0.0)
+            if r:
+                d[i] = rng.uniform(-r, r)
+        d[2] = math.radians(d[2])
+        self.start[b] = (V0, START_ALTITUDE, psi0)
+        self.cmd[b] = (V0 + d[0], START_ALTITUDE + d[1], _wrap(psi0 + d[2]))
+        models = []
+        if np.any(self.steady.velocity_ned):
+            models.append(self.steady)
+        if w20 > 0:
+            sig, L = dryden_low_altitude(START_ALTITUDE, w20)
+            models.append(DrydenTurbulence(sig, L, rng, ds=1.0))
+        if self.gust:
+            ang = rng.uniform(0.0, 2.0 * np.pi)        # direction normal to the track
+            track_dir = np.array([-math.sin(psi0) * math.cos(ang),
+                                  math.cos(psi0) * math.cos(ang), math.sin(ang)])
+            models.append(DiscreteGust(amplitude=float(rng.uniform(2.0, 6.0)),
+                                       length=float(rng.uniform(20.0, 120.0)),
+                                       start=float(rng.uniform(150.0, 600.0)),
+                                       direction=tuple(track_dir)))
+        self.fields[b] = WindField(models) if models else None
+        self.k[b] = 0
+        self.status[b] = 0
+        self.reward[b] = 0.0
+        self.peak_load[b] = 0.0
+        self.cost_sum[b] = 0.0
+        self._wind_row(b)
+        self.err_hist[b] = 0.0
+        self.val_hist[b] = 0.0
+        mask = np.zeros(self.num, dtype=bool)
+        mask[b] = True
+        self._measure(mask, False)
+
+    # ------------------------------------------------------------------ pieces
+    def _to_action(self, act):
+        """Physical positions (…, 4) -> action units [-1, 1]."""
+        a = act / self.limits
+        a[..., 2] = 2.0 * act[..., 2] / self.limits[2] - 1.0
+        return a
+
+    def _from_action(self, a_full):
+        act = a_full * self.limits
+        act[..., 2] = 0.5 * (a_full[..., 2] + 1.0) * self.limits[2]
+        return act
+
+    def _input_row(self, b):
+        nT = self.nT
+        a = self.act[b]
+        u = self.U[b]
+        u[0], u[1] = a[0], a[1]
+        u[2:2 + nT] = a[2]
+        u[2 + nT:2 + 2 * nT] = a[3]
+
+    def _wind_row(self, b):
+        f = self.fields[b]
+        if f is None:
+            self.WIND[b] = 0.0
+            return
+        psi = euler_from_quat(self.X[b, 3:7])[2]
+        self.WIND[b] = f.sample(self.x_wind, track=psi)
+
+    def _measure(self, mask, accumulate, a=None):
+        """Loads, errors, reward terms, status and observations of the masked rows
+        (kernels.measure)."""
+        kernels.measure(
+            self.X, self.U, self.WIND, self._pk(), self._variant_id, self.N, mask, accumulate,
+            self.loads.EI_psi2, self.loads.M_w, self.et, self.cmd, self.track_scale,
+            self._tracked_f, self._weights, self.a_prev if a is None else a, self.a_prev,
+            self.act, self.limits, self.sensor_idx, self._elastic_mode, self.q_ref,
+            self.qd_ref, self._obs_scale, self.k, self.err_hist, self.val_hist,
+            self.peak_load, self.cost_sum, self.load_limit, self.obs, self.terms,
+            self.last_ratio, self.last_station_idx, self.last_moments, self.flight, self.cost,
+            self._ok, self._envelope, self.max_steps, self.reward, self.status)
+
+    def _pk(self):
+        return self._pk_shared if self.PK is None else self.PK
+
+    def elastic_q(self, b):
+        """The elastic coordinates behind row b's loads: the state's q (flexible), q_s of
+        Eq. (34) (quasi-static), zeros (rigid)."""
+        if self.variant == "flexible":
+            return self.X[b, 13:13 + 2 * self.N].copy()
+        if self.variant == "quasi_static":
+            pk = self.c0.pk if self.PK is None else self.PK[b]
+            return term_forces(self.X[b], self.U[b], self.WIND[b], pk)[1]
+        return np.zeros(2 * self.N)
+
+    @property
+    def last_station(self):
+        return self.loads.eps[self.last_station_idx]
+
+    def observe(self, rows=None):
+        """Observations (float32) of ``rows`` (default all), as measured last."""
+        return self.obs.copy() if rows is None else self.obs[rows]
+
+    # ------------------------------------------------------------------ step
+    def advance(self, actions, mask=None):
+        """Advance the rows of ``mask`` (default: all) one control step; ``actions``
+        (B, n_act) (rows outside the mask are ignored). Afterwards ``reward``, ``status``
+        (STATUS codes), ``obs`` and the info arrays hold the new values of those rows."""
+        B = self.num
+        mask = self._all_mask if mask is None else mask
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != self._a_shape:
+            if a.size != B * self.n_act:
+                raise ValueError(f"action must have {self.n_act} entries per airship "
+                                 f"({', '.join(self.act_names)}), got shape {a.shape}")
+            a = a.reshape(self._a_shape)
+        if not a.flags.c_contiguous:
+            a = np.ascontiguousarray(a)
+        adv = kernels.advance if B == 1 else kernels.advance_parallel
+        self._ok[:] = True
+        if not adv(self.X, self.U, self.GEN, self.WIND, self._pk(), mask, a, self._active_idx,
+                   self.trim_a, self.act, self.limits, self.lag, self._lim, self.nT,
+                   self.sim.dt, self.sim.substeps, self._ok, self.k):
+            raise ValueError(f"action must be finite, got {a[mask].tolist()}")
+        if not self.calm:
+            for b in np.flatnonzero(mask):
+                f = self.fields[b]
+                if f is not None:
+                    R = dcm_body_to_ned(self.X[b, 3:7])
+                    v = R @ self.X[b, 7:10]
+                    f.advance(float(np.hypot(v[0], v[1])) * self.T)
+                    self._wind_row(b)
+        self._measure(mask, True, a)
+
+    def info_row(self, b) -> dict:
+        """The step info of row b as floats (the single environment's ``info``)."""
+        t, fl, cmd = self.terms[b], self.flight[b], self.cmd[b]
+        return {"reward_tracking": float(t[0]), "reward_effort": float(t[1]),
+                "reward_rate": float(t[2]), "reward_load": float(t[3]),
+                "load_ratio": float(self.last_ratio[b]),
+                "load_station": float(self.loads.eps[self.last_station_idx[b]]),
+                "cost": float(self.cost[b]), "airspeed": float(fl[0]),
+                "altitude": float(fl[1]), "airspeed_cmd": float(cmd[0]),
+                "altitude_cmd": float(cmd[1]), "heading_cmd": float(cmd[2])}
+
+    def info_arrays(self) -> dict:
+        """The step info of every row as (B,) arrays (the vector environment's ``info``)."""
+        t, fl, cmd = self.terms, self.flight, self.cmd
+        return {"reward_tracking": t[:, 0].copy(), "reward_effort": t[:, 1].copy(),
+                "reward_rate": t[:, 2].copy(), "reward_load": t[:, 3].copy(),
+                "load_ratio": self.last_ratio.copy(), "load_station": self.last_station,
+                "cost": self.cost.copy(), "airspeed": fl[:, 0].copy(),
+                "altitude": fl[:, 1].copy(), "airspeed_cmd": cmd[:, 0].copy(),
+                "altitude_cmd": cmd[:, 1].copy(), "heading_cmd": cmd[:, 2].copy()}
+
+    # ------------------------------------------------------------------ metrics
+    def episode_metrics(self, b) -> dict:
+        """End-of-episode metrics of row b: RMS tracking error, rise time (10-90 %), settling
+        time (last exit from the band max(5 % of the change, the tracking scale)), overshoot
+        [% of the change] per tracked quantity, peak load ratio and summed cost.
+        ``METRIC_NOT_DEFINED`` (-1) where a metric needs a commanded change (below the
+        tracking scale) or the response never got there."""
+        n = int(self.k[b])
+        out = {"episode_steps": n, "peak_load_ratio": float(self.peak_load[b]),
+               "episode_cost": float(self.cost_sum[b])}
+        t = np.arange(n + 1) * self.T
+        for i, q in enumerate(TRACKED):
+            if not self.tracked[i]:
+                continue
+            e = self.err_hist[b, :n + 1, i]
+            out[f"rms_{q}_error"] = float(np.sqrt(np.mean(e[1:] ** 2))) if n else 0.0
+            change = self.cmd[b, i] - self.start[b, i]
+            if i == 2:
+                change = _wrap(change)
+            rise = settle = over = METRIC_NOT_DEFINED
+            if abs(change) > self.track_scale[i] and n:
+                prog = 1.0 - e / change          # 0 at the start, 1 on the command
+                i10 = np.flatnonzero(prog >= 0.1)
+                i90 = np.flatnonzero(prog >= 0.9)
+                if i10.size and i90.size:
+                    rise = float(t[i90[0]] - t[i10[0]])
+                band = max(0.05 * abs(change), self.track_scale[i])
+                outside = np.flatnonzero(np.abs(e) > band)
+                if outside.size == 0 or outside[-1] < n:
+                    settle = float(t[outside[-1] + 1]) if outside.size else 0.0
+                over = float(max(0.0, np.max(prog) - 1.0) * 100.0)
+            out[f"rise_time_{q}"] = rise
+            out[f"settling_time_{q}"] = settle
+            out[f"overshoot_{q}"] = over
+        return out
+
+

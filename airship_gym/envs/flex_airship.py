@@ -1,0 +1,229 @@
+"""Gymnasium environments of the flexible Skyship-500: one class per task of the family.
+
+The classes are thin: the airships, actuators, wind, loads, rewards and observations live in
+:class:`airship_gym.envs.core.AirshipCore` (shared with the vector environment). Their
+docstrings follow Gymnasium's template and are generated from the task tables, so the tables
+below always match the code.
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from airship_gym.envs.core import (
+    ENVELOPE,
+    METRIC_NOT_DEFINED,
+    OBS_SCALES,
+    START_ALTITUDE,
+    START_SPEEDS,
+    STATUS,
+    AirshipCore,
+)
+from airship_gym.envs.tasks import CHANNELS, DEFAULT_REWARD_WEIGHTS, DOMAIN_RANDOMISATION, TASKS
+
+__all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
+           "FlexAirshipSpeedEnv", "FlexAirshipGustEnv", "RENDER_FPS"]
+
+RENDER_FPS = 10
+
+_ACTION_DOC = {
+    "elevator": ("elevator delta_E (+ trailing edge down)", "a * 25 deg (file's max deflection)"),
+    "rudder": ("rudder delta_R (+ trailing edge left)", "a * 25 deg"),
+    "thrust": ("thrust of each propulsor", "(a + 1) / 2 * 4500 N"),
+    "vector": ("thrust-vector angle (+ tilts the thrust up)", "a * 100 deg"),
+}
+_OBS_DOC = {
+    "airspeed_error": f"(V - V_cmd) / {OBS_SCALES['airspeed_error']:g} m/s",
+    "altitude_error": f"(h - h_cmd) / {OBS_SCALES['altitude_error']:g} m",
+    "heading_error": "wrap(psi - psi_cmd) / pi",
+    "u": f"body u / {OBS_SCALES['u']:g} m/s", "v": f"body v / {OBS_SCALES['v']:g} m/s",
+    "w": f"body w / {OBS_SCALES['w']:g} m/s",
+    "p": f"roll rate / {OBS_SCALES['rate']:g} rad/s", "q": f"pitch rate / {OBS_SCALES['rate']:g} rad/s",
+    "r": f"yaw rate / {OBS_SCALES['rate']:g} rad/s",
+    "roll": f"phi / {OBS_SCALES['angle']:g} rad", "pitch": f"theta / {OBS_SCALES['angle']:g} rad",
+    "elevator": "actual elevator position, action units",
+    "rudder": "actual rudder position, action units",
+    "thrust": "actual thrust per propulsor, action units",
+    "vector": "actual thrust-vector angle, action units",
+}
+
+
+def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
+    task = TASKS[task_name]
+    core_doc = [f"    ## Description\n\n    {summary}\n",
+                "    The physics is the full flexible model of Li, Nahon & Sharf (AIAA J. 2009) "
+                "for the Skyship-500\n    (rigid-body motion, two bending modes per plane, "
+                "potential-flow added mass, viscous\n    crossflow, fins, controls, thrust), "
+                "stepped by RK4 (dt = 0.01 s) at 10 Hz control.\n"]
+    rows = ["    | Num | Action | Physical range |", "    |---|---|---|"]
+    for i, ch in enumerate(ch for ch in CHANNELS if ch in task.actions):
+        rows.append(f"    | {i} | {_ACTION_DOC[ch][0]} | {_ACTION_DOC[ch][1]} |")
+    held = [ch for ch in CHANNELS if ch not in task.actions]
+    act = ["    ## Action Space\n",
+           f"    ``Box(-1, 1, ({len(task.actions)},), float32)``; actions are clipped to "
+           "[-1, 1], a non-finite\n    action raises ``ValueError``. Each channel goes "
+           "through a first-order lag and a rate\n    limit (airship file ``[actuators]``: "
+           "surfaces 0.15 s, 20 deg/s; thrust 1 s, 2000 N/s; vector\n    0.5 s, 10 deg/s)"
+           + (f"; {', '.join(held)} held at trim.\n" if held else ".\n"), *rows, ""]
+    obs = ["    ## Observation Space\n",
+           "    ``Box(-inf, inf, (n,), float32)``, each entry scaled to O(1):\n",
+           "    | Num | Observation | Scaling |", "    |---|---|---|"]
+    for i, k in enumerate(_OBS_DOC):
+        obs.append(f"    | {i} | {k} | {_OBS_DOC[k]} |")
+    obs += ["    | 15.. | elastic (``elastic_obs``): ``bending`` (default): M_y / M_w, then "
+            "M_z / M_w at ``n_sensors`` stations; ``modal``: q_i / q_ref,i and "
+            "qdot_i / (q_ref,i omega_i); ``none``: nothing | see README |", ""]
+    w = dict(DEFAULT_REWARD_WEIGHTS, load=task.load_weight)
+    tracked = ", ".join(task.tracked)
+    rew = ["    ## Rewards\n",
+           "    A sum of named terms, each also in ``info['reward_<term>']``:\n",
+           f"    * ``tracking`` = {w['tracking']:g} * mean over ({tracked}) of "
+           "exp(-(e / s)^2), s = 1 m/s, 5 m, 5 deg;",
+           f"    * ``effort`` = -{w['effort']:g} * mean(a^2);",
+           f"    * ``rate`` = -{w['rate']:g} * mean((a - a_prev)^2);",
+           f"    * ``load`` = -{w['load']:g} * (M_b / M_w)^2 at the most loaded hull station.\n",
+           "    ``info['cost']`` = max(0, M_b / M_w - load_limit) for safe RL.\n"]
+    cmd = ", ".join(f"{q} +-{r:g} {'m/s' if q == 'airspeed' else 'm' if q == 'altitude' else 'deg'}"
+                    for q, r in task.command.items() if r) or "none (hold the initial values)"
+    wind = []
+    if task.turbulence_w20:
+        wind.append(f"Dryden turbulence W20 = {task.turbulence_w20:g} m/s (moderate)")
+    if task.gust:
+        wind.append("one discrete 1 - cos gust per episode (2-6 m/s, 20-120 m long, normal to "
+                    "the track, met 150-600 m along it)")
+    start = ["    ## Starting State\n",
+             f"    Level trim (pitch, elevator, thrust, static deformation) at a speed drawn "
+             f"from {START_SPEEDS[0]:g}-{START_SPEEDS[-1]:g} m/s\n    (0.5 m/s grid), "
+             f"altitude {START_ALTITUDE:g} m, heading uniform. Commanded changes: {cmd}.\n"
+             + (f"    Wind: {'; '.join(wind)}.\n" if wind else "    Calm air unless "
+                "``wind_ned`` / ``turbulence_w20`` / ``gust`` say otherwise.\n")]
+    end = ["    ## Episode End\n",
+           "    ``terminated``: structural failure (M_b / M_w >= 1 anywhere, "
+           "``info['termination'] = 'wrinkling'``),\n"
+           f"    loss of control or leaving the envelope (|roll| > "
+           f"{math.degrees(ENVELOPE['roll']):g} deg, |pitch| > "
+           f"{math.degrees(ENVELOPE['pitch']):g} deg, airspeed outside "
+           f"{ENVELOPE['airspeed'][0]:g}-{ENVELOPE['airspeed'][1]:g} m/s,\n    altitude more than "
+           f"{ENVELOPE['altitude_band']:g} m from the start: ``'envelope'``), or a numerical "
+           "divergence (``'diverged'``).\n    ``truncated``: the time limit only (600 steps = "
+           "60 s by default). The last step's ``info`` holds\n    the episode metrics (RMS "
+           "errors, rise and settling times, overshoot, peak load ratio, summed\n"
+           f"    cost; {METRIC_NOT_DEFINED:g} where a metric is not defined).\n"]
+    args = ["    ## Arguments\n",
+            f"    ``gymnasium.make(\"{env_id}\", **kwargs)``; every kwarg is JSON-serialisable:\n",
+            "    | Argument | Default | Meaning |", "    |---|---|---|",
+            "    | variant | \"flexible\" | \"flexible\", \"rigid\" or \"quasi_static\" |",
+            "    | ship | \"skyship500\" | airship file (shipped name or path) |",
+            "    | control_rate | 10.0 | Hz |", "    | dt | 0.01 | RK4 step [s] |",
+            "    | episode_seconds | 60.0 | time limit (match max_episode_steps) |",
+            "    | reward_weights | None | overrides of tracking, effort, rate, load |",
+            "    | elastic_obs | \"bending\" | \"bending\", \"modal\" or \"none\" |",
+            "    | n_sensors | 4 | bending sensor stations |",
+            "    | load_limit | 0.7 | M_b / M_w above which cost accrues |",
+            "    | wind_ned | (0, 0, 0) | steady wind [m/s] |",
+            "    | turbulence_w20 | task's | Dryden W20 [m/s] |",
+            "    | gust | task's | a discrete gust per episode |",
+            "    | domain_randomisation | False | True or a dict of ranges: "
+            + ", ".join(f"{k} {v[0]:g}-{v[1]:g}" for k, v in DOMAIN_RANDOMISATION.items())
+            + " |", "    | render_mode | None | \"rgb_array\" or \"human\" |", ""]
+    hist = ["    ## Version History\n", "    * v0: initial version (airship_gym 0.1).\n"]
+    return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs, *rew,
+                      *start, *end, *args, *hist])
+
+
+class FlexAirshipEnv(gym.Env):
+    TASK = "full"
+    ID = "FlexAirship-v0"
+    SUMMARY = ("Track commanded changes of airspeed, altitude and heading with elevator, rudder, "
+               "thrust and thrust vectoring, while keeping the hull's bending loads low.")
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": RENDER_FPS}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or "
+                             f"None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.core = AirshipCore(1, self.TASK, **kwargs)
+        n_obs = len(self.core.obs_names)
+        self.action_space = spaces.Box(-1.0, 1.0, (self.core.n_act,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
+        self._renderer = None
+        self._rows = np.array([0])
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.core.reset_rows(self._rows, [self.np_random])
+        if self.render_mode == "human":
+            self.render()
+        return self.core.observe(self._rows)[0], self._reset_info()
+
+    def _reset_info(self):
+        c = self.core
+        return {"airspeed_cmd": float(c.cmd[0, 0]), "altitude_cmd": float(c.cmd[0, 1]),
+                "heading_cmd": float(c.cmd[0, 2]), "load_ratio": float(c.last_ratio[0])}
+
+    def step(self, action):
+        core = self.core
+        core.advance(action)
+        status = int(core.status[0])
+        info = core.info_row(0)
+        terminated = 0 < status < 4
+        truncated = status == 4
+        if terminated:
+            info["termination"] = STATUS[status]
+        if status:
+            info.update(core.episode_metrics(0))
+        if self.render_mode == "human":
+            self.render()
+        return core.obs[0].copy(), float(core.reward[0]), terminated, truncated, info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode")
+            return None
+        from airship_gym.envs.render import Renderer
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.core, human=self.render_mode == "human")
+        return self._renderer.draw(0)
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+class FlexAirshipPitchEnv(FlexAirshipEnv):
+    TASK = "pitch"
+    ID = "FlexAirshipPitch-v0"
+    SUMMARY = ("Track a commanded altitude change and hold airspeed with elevator and thrust "
+               "(longitudinal plane only), keeping bending loads low.")
+
+
+class FlexAirshipHeadingEnv(FlexAirshipEnv):
+    TASK = "heading"
+    ID = "FlexAirshipHeading-v0"
+    SUMMARY = ("Turn to a commanded heading with the rudder alone (elevator and thrust held "
+               "at trim), keeping bending loads low.")
+
+
+class FlexAirshipSpeedEnv(FlexAirshipEnv):
+    TASK = "speed"
+    ID = "FlexAirshipSpeed-v0"
+    SUMMARY = "Track a commanded airspeed change with thrust alone (surfaces held at trim)."
+
+
+class FlexAirshipGustEnv(FlexAirshipEnv):
+    TASK = "gust"
+    ID = "FlexAirshipGust-v0"
+    SUMMARY = ("Hold airspeed, altitude and heading through Dryden turbulence and a discrete "
+               "gust while minimising hull bending (gust-load alleviation).")
+
+
+for _cls in (FlexAirshipEnv, FlexAirshipPitchEnv, FlexAirshipHeadingEnv, FlexAirshipSpeedEnv,
+             FlexAirshipGustEnv):
+    _cls.__doc__ = _docstring(_cls.__name__, _cls.ID, _cls.TASK, _cls.SUMMARY)

@@ -1,0 +1,74 @@
+"""The task family: which actuators the agent drives, what it tracks, which wind it meets.
+
+Everything here is run configuration, not physics: the tasks share one environment core
+(:mod:`airship_gym.envs.core`) and differ only in these tables.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["CHANNELS", "TRACKED", "Task", "TASKS", "DEFAULT_REWARD_WEIGHTS", "TRACK_SCALES",
+           "DOMAIN_RANDOMISATION"]
+
+# actuator channels of the physics input (state.py): elevator, rudder, thrust (both
+# propulsors together), thrust-vector angle (both together)
+CHANNELS = ("elevator", "rudder", "thrust", "vector")
+# tracked quantities; the reward's tracking term and the metrics use these scales
+TRACKED = ("airspeed", "altitude", "heading")
+TRACK_SCALES = {"airspeed": 1.0, "altitude": 5.0, "heading": 0.0872664626}  # m/s, m, rad (5 deg)
+
+DEFAULT_REWARD_WEIGHTS = {
+    "tracking": 1.0,   # mean over tracked channels of exp(-(e / scale)^2), in [0, 1]
+    "effort": 0.05,    # - mean(a^2), a the action in [-1, 1]
+    "rate": 0.05,      # - mean((a - a_prev)^2)
+    "load": 1.0,       # - (M_b / M_w)^2 at the most loaded station
+}
+
+# ranges of the domain randomisation (off by default; each factor uniform in its range)
+DOMAIN_RANDOMISATION = {
+    "envelope_ET": (0.7, 1.3),   # x file value: fabric stiffness scatter and temperature
+    "mass_scale": (0.98, 1.02),  # x every mass integral: a 2 % heavy or light ship (fuel, ballast)
+    "air_density": (0.95, 1.05),  # x file value: +-5 % (about +-500 m pressure altitude or
+                                  # +-15 K); with the gas mass fixed, the ship flies light/heavy
+    "wind_w20": (0.0, 10.3),     # m/s W20 of the Dryden model: calm to 20 kt
+}
+
+
+@dataclass(frozen=True)
+class Task:
+    """One task of the family.
+
+    Attributes:
+        name: short name (``full``, ``pitch``, ``heading``, ``speed``, ``gust``).
+        actions: the actuator channels the agent drives (the others hold their trim values).
+        tracked: the quantities in the tracking reward and the metrics.
+        command: the half-range of the commanded change per tracked quantity, drawn uniformly
+            per episode (m/s, m, deg); 0 means hold the initial value.
+        turbulence_w20: W20 [m/s] of Dryden turbulence (0: none).
+        gust: whether a discrete (1 - cos) gust is met in each episode.
+        load_weight: the task's weight of the load term (overrides the default 1.0).
+    """
+
+    name: str
+    actions: tuple[str, ...]
+    tracked: tuple[str, ...]
+    command: dict
+    turbulence_w20: float = 0.0
+    gust: bool = False
+    load_weight: float = 1.0
+
+
+TASKS = {
+    "full": Task("full", ("elevator", "rudder", "thrust", "vector"),
+                 ("airspeed", "altitude", "heading"),
+                 {"airspeed": 3.0, "altitude": 30.0, "heading": 45.0}),
+    "pitch": Task("pitch", ("elevator", "thrust"), ("airspeed", "altitude"),
+                  {"airspeed": 0.0, "altitude": 30.0}),
+    "heading": Task("heading", ("rudder",), ("heading",), {"heading": 45.0}),
+    "speed": Task("speed", ("thrust",), ("airspeed",), {"airspeed": 4.0}),
+    # moderate turbulence at low altitude: W20 = 30 kt (MIL-F-8785C), sigma_w = 1.5 m/s
+    "gust": Task("gust", ("elevator", "rudder", "thrust"), ("airspeed", "altitude", "heading"),
+                 {"airspeed": 0.0, "altitude": 0.0, "heading": 0.0},
+                 turbulence_w20=15.4, gust=True, load_weight=3.0),
+}

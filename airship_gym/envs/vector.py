@@ -1,0 +1,168 @@
+"""Native batched vector environment: ``gymnasium.make_vec(id, num_envs=B)``.
+
+All B airships advance through the same compiled physics in one call per step
+(``Simulator.step_rows``: a ``prange`` loop over the airships), with the same environment core
+as the single environment. Airship ``i`` of ``reset(seed=s)`` draws from a generator seeded
+``s + i``, as Gymnasium's ``SyncVectorEnv`` seeds its sub-environments, so row ``i`` equals a
+single environment reset with seed ``s + i`` (tested bit for bit).
+
+Autoreset: ``"next_step"`` (Gymnasium's default: the step after an episode ends resets that
+row and returns its first observation with reward 0) or ``"same_step"`` (the row is reset in
+the step that ends it; ``info["final_obs"]`` and ``info["final_info"]`` hold the last
+observation and info, the form Stable-Baselines3 expects).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from airship_gym.envs.core import STATUS, AirshipCore
+from airship_gym.envs.flex_airship import RENDER_FPS
+
+__all__ = ["FlexAirshipVectorEnv"]
+
+_MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
+
+
+class FlexAirshipVectorEnv(VectorEnv):
+    """B airships of one task (``task``: ``full``, ``pitch``, ``heading``, ``speed``,
+    ``gust``); the other kwargs as the single environment's. The time limit is the core's
+    ``episode_seconds`` (truncation comes from the environment itself here)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": RENDER_FPS,
+                "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, task: str = "full", autoreset_mode: str = "next_step",
+                 render_mode: str | None = None, max_episode_steps: int | None = None,
+                 **kwargs):
+        if int(num_envs) < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
+        mode = str(getattr(autoreset_mode, "value", autoreset_mode)).lower()
+        mode = {"nextstep": "next_step", "samestep": "same_step"}.get(mode, mode)
+        if mode not in _MODES:
+            raise ValueError(f"autoreset_mode must be 'next_step' or 'same_step', got "
+                             f"{autoreset_mode!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.metadata = dict(self.metadata, autoreset_mode=_MODES[mode])
+        self.autoreset_mode = _MODES[mode]
+        self.render_mode = render_mode
+        if max_episode_steps is not None and "episode_seconds" not in kwargs:
+            rate = kwargs.get("control_rate", 10.0)
+            kwargs["episode_seconds"] = int(max_episode_steps) / rate
+        self.num_envs = int(num_envs)
+        self.core = AirshipCore(self.num_envs, task, **kwargs)
+        n_obs = len(self.core.obs_names)
+        self.single_action_space = spaces.Box(-1.0, 1.0, (self.core.n_act,), np.float32)
+        self.single_observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
+        self._pending = np.zeros(self.num_envs, dtype=bool)
+        self._all = np.arange(self.num_envs)
+        self._renderer = None
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            seeds = ([seed + i for i in range(self.num_envs)] if isinstance(seed, int)
+                     else list(seed))
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
+            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        self.core.reset_rows(self._all, self._rngs)
+        self._pending[:] = False
+        return self.core.observe(), self._reset_info(self._all)
+
+    def _reset_info(self, rows):
+        c = self.core
+        return {"airspeed_cmd": c.cmd[rows, 0].copy(), "altitude_cmd": c.cmd[rows, 1].copy(),
+                "heading_cmd": c.cmd[rows, 2].copy()}
+
+    def step(self, actions):
+        B = self.num_envs
+        actions = np.asarray(actions, dtype=float).reshape(B, -1)
+        reset_rows = np.flatnonzero(self._pending)
+        if reset_rows.size:          # next-step autoreset
+            self.core.reset_rows(reset_rows, [self._rngs[i] for i in reset_rows])
+        mask = ~self._pending
+        core = self.core
+        core.advance(actions, mask)
+        status = np.where(mask, core.status, 0)
+        reward = np.where(mask, core.reward, 0.0)
+        term = (status > 0) & (status < 4)
+        trunc = status == 4
+        infos: dict = {}
+        for k, v in core.info_arrays().items():
+            infos[k] = np.where(mask, v, 0.0)
+            infos["_" + k] = mask.copy()
+        done = np.flatnonzero(status)
+        if done.size:
+            infos.update(self._episode_infos(done, status))
+        obs = self.core.observe()
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+            if done.size:
+                final_obs = np.zeros_like(obs)
+                final_obs[done] = obs[done]
+                final_info = np.empty(B, dtype=object)
+                for i in done:
+                    final_info[i] = {k: infos[k][i] for k in infos if not k.startswith("_")
+                                     and infos["_" + k][i]}
+                infos["final_obs"] = final_obs
+                infos["_final_obs"] = np.isin(self._all, done)
+                infos["final_info"] = final_info
+                infos["_final_info"] = np.isin(self._all, done)
+                self.core.reset_rows(done, [self._rngs[i] for i in done])
+                obs = self.core.observe()
+        else:
+            self._pending = term | trunc
+        return obs, reward, term, trunc, infos
+
+    def _episode_infos(self, done, status):
+        B = self.num_envs
+        out: dict = {}
+        for i in done:
+            m = self.core.episode_metrics(int(i))
+            if status[i] < 4:
+                m["termination"] = STATUS[status[i]]
+            for k, v in m.items():
+                if k not in out:
+                    out[k] = (np.empty(B, dtype=object) if isinstance(v, str)
+                              else np.zeros(B))
+                    out["_" + k] = np.zeros(B, dtype=bool)
+                out[k][i] = v
+                out["_" + k][i] = True
+        return out
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        from airship_gym.envs.render import Renderer
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.core, human=False)
+        return tuple(self._renderer.draw(i) for i in range(self.num_envs))
+
+    def close_extras(self, **kwargs):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _vector_entry(task: str):
+    def make(num_envs: int = 1, **kwargs) -> FlexAirshipVectorEnv:
+        return FlexAirshipVectorEnv(num_envs=num_envs, task=task, **kwargs)
+
+    make.__name__ = f"{task}_vector"
+    make.__doc__ = f"``gymnasium.make_vec`` entry point of the ``{task}`` task."
+    return make
+
+
+full_vector = _vector_entry("full")
+pitch_vector = _vector_entry("pitch")
+heading_vector = _vector_entry("heading")
+speed_vector = _vector_entry("speed")
+gust_vector = _vector_entry("gust")
