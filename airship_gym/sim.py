@@ -67,7 +67,7 @@ def _substeps(x, u, gen, wind, c, dt, n):
 
 @njit(cache=True, inline="always")
 def _all_finite(a):
-    for v in a.flat:
+    for v in a.flat:  # noqa: SIM110 (a generator in all() does not compile)
         if not np.isfinite(v):
             return False
     return True

@@ -512,7 +512,7 @@ class AirshipCore:
                 change = _wrap(change)
             rise = settle = over = METRIC_NOT_DEFINED
             if abs(change) > self.track_scale[i] and n:
-                prog = 1.0 - e / change          # 0 at the start, 1 on the command
+                prog = 1.0 + e / change          # 0 at the start, 1 on the command
                 i10 = np.flatnonzero(prog >= 0.1)
                 i90 = np.flatnonzero(prog >= 0.9)
                 if i10.size and i90.size:

@@ -51,10 +51,7 @@ def _advance_row(b, X, U, GEN, WIND, PK, a, active, trim_a, act, limits, lag, li
         v = a[b, j]
         full[active[j]] = min(1.0, max(-1.0, v))
     for ch in range(4):
-        if ch == 2:
-            tgt = 0.5 * (full[ch] + 1.0) * limits[ch]
-        else:
-            tgt = full[ch] * limits[ch]
+        tgt = 0.5 * (full[ch] + 1.0) * limits[ch] if ch == 2 else full[ch] * limits[ch]
         y = act[b, ch]
         d = tgt + (y - tgt) * lag[ch] - y
         d = min(lim[ch], max(-lim[ch], d))
@@ -166,21 +163,21 @@ def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd,
         for i in range(3):
             vi = x[7 + i] - (R[0, i] * w0 + R[1, i] * w1 + R[2, i] * w2)
             vv += vi * vi
-        V = np.sqrt(vv)
+        vair = np.sqrt(vv)
         h = -x[2]
-        flight[b, F_AIRSPEED] = V
+        flight[b, F_AIRSPEED] = vair
         flight[b, F_ALTITUDE] = h
         flight[b, F_PHI] = phi
         flight[b, F_THETA] = theta
         flight[b, F_PSI] = psi
-        e0 = V - cmd[b, 0]
+        e0 = vair - cmd[b, 0]
         e1 = h - cmd[b, 1]
         e2 = (psi - cmd[b, 2] + np.pi) % (2.0 * np.pi) - np.pi
         kk = k[b]
         err_hist[b, kk, 0] = e0
         err_hist[b, kk, 1] = e1
         err_hist[b, kk, 2] = e2
-        val_hist[b, kk, 0] = V
+        val_hist[b, kk, 0] = vair
         val_hist[b, kk, 1] = h
         val_hist[b, kk, 2] = psi
         ### Reward terms
@@ -215,8 +212,8 @@ def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd,
                 status[b] = 1
             elif best >= 1.0:
                 status[b] = 2
-            elif (abs(phi) > envelope[0] or abs(theta) > envelope[1] or V < envelope[2]
-                  or V > envelope[3] or abs(h - envelope[4]) > envelope[5]):
+            elif (abs(phi) > envelope[0] or abs(theta) > envelope[1] or vair < envelope[2]
+                  or vair > envelope[3] or abs(h - envelope[4]) > envelope[5]):
                 status[b] = 3
             elif k[b] >= max_steps:
                 status[b] = 4
