@@ -12,7 +12,13 @@ triggers numba compilation or loads its cache):
   package, extra ``[bench]``) at its default 120 Hz, 12 frames per 10 Hz control step; the
   ratio is the median of the per-repeat ratios, with its range. ``control_steps_per_s_single``
   of the flexible model is this head-to-head figure;
-* the wall time of a full 0-130 m/s stability sweep (1 m/s) for each variant.
+* the wall time of a full 0-130 m/s stability sweep (1 m/s) for each variant;
+* environments (random actions in [-0.3, 0.3], pre-drawn; a finished episode is reset, and
+  the reset is timed with the steps), timed in alternation in each repeat: the single
+  ``gymnasium.make("FlexAirship-v0")`` (its wrappers included), JSBSim's ZLT-NT at the same
+  10 Hz control rate, ``make_vec`` sync with 8 envs, the native vector env with 16 and 256
+  envs (env-steps per second), and MuJoCo's Hopper-v5 through ``gymnasium.make`` (extra
+  ``[bench]``). Ratios are medians of the per-repeat ratios.
 
 Run ``make bench`` or ``OPENBLAS_NUM_THREADS=1 python scripts/benchmark.py [--json]``.
 """
@@ -157,6 +163,85 @@ def head_to_head(repeats: int) -> dict:
             "jsbsim_version": version}
 
 
+def _env_runner(env, n, vector, seed=0):
+    """A function stepping ``env`` n times with pre-drawn actions (resetting finished
+    episodes of a single env); returns env-steps per call."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    acts = rng.uniform(-0.3, 0.3, (n, *env.action_space.shape)).astype(np.float32)
+    env.reset(seed=seed)
+    B = env.num_envs if vector else 1
+
+    def run():
+        for a in acts:
+            _, _, te, tr, _ = env.step(a)
+            if not vector and (te or tr):
+                env.reset()
+        return n * B
+
+    return run
+
+
+def bench_envs(repeats: int) -> dict:
+    """Environment steps per second (module docstring), in alternation."""
+    import gymnasium as gym
+
+    import airship_gym  # noqa: F401  (registers the ids)
+
+    runners = {
+        "env_steps_per_s_single": _env_runner(gym.make("FlexAirship-v0"), 300, False),
+        "env_steps_per_s_sync_8": _env_runner(
+            gym.make_vec("FlexAirship-v0", num_envs=8, vectorization_mode="sync"), 40, True),
+        "env_steps_per_s_vector_16": _env_runner(
+            gym.make_vec("FlexAirship-v0", num_envs=16, vectorization_mode="vector_entry_point"),
+            40, True),
+        "env_steps_per_s_vector_256": _env_runner(
+            gym.make_vec("FlexAirship-v0", num_envs=256,
+                         vectorization_mode="vector_entry_point"), 4, True),
+    }
+    out = {}
+    try:
+        fdm, _ = _jsbsim_airship()
+        frames = int(round(CONTROL_DT / fdm.get_delta_t()))
+
+        def jsb(n=300):
+            for _ in range(n):
+                for _ in range(frames):
+                    fdm.run()
+            return n
+
+        runners["jsbsim_airship_steps_per_s_env_run"] = jsb
+    except ImportError:
+        out["jsbsim_note"] = "jsbsim not installed (pip install -e '.[bench]')"
+    try:
+        runners["hopper_steps_per_s"] = _env_runner(gym.make("Hopper-v5"), 1000, False)
+    except Exception as exc:   # mujoco missing: say so, do not fail the benchmark
+        out["hopper_note"] = f"Hopper-v5 unavailable: {type(exc).__name__}: {exc}"
+    for fn in runners.values():
+        fn()      # warm-up: compilation, caches, trims
+    rates = {k: [] for k in runners}
+    for _ in range(repeats):
+        for k, fn in runners.items():
+            t = time.perf_counter()
+            work = fn()
+            rates[k].append(work / (time.perf_counter() - t))
+    for k, r in rates.items():
+        out[k] = statistics.median(r)
+    single = rates["env_steps_per_s_single"]
+
+    if "jsbsim_airship_steps_per_s_env_run" in rates:
+        js = rates["jsbsim_airship_steps_per_s_env_run"]
+        out["env_ratio_vs_jsbsim_airship"] = statistics.median(
+            a / b for a, b in zip(single, js, strict=True))
+    for B in (16, 256):
+        v = rates[f"env_steps_per_s_vector_{B}"]
+        out[f"vector_{B}_over_single"] = statistics.median(
+            a / b for a, b in zip(v, single, strict=True))
+    out["env_repeats"] = repeats
+    return out
+
+
 def bench_stability(repeats: int) -> dict:
     """Wall time of the full 0-130 m/s (1 m/s) stability sweep of each variant (trim,
     linearisation, eigenvalues, labels and tracking), median of ``repeats``."""
@@ -192,6 +277,7 @@ def main() -> int:
             res.update({f"{k}_{v}": val for k, val in r.items()})
     res.update(head_to_head(max(9, args.repeats)))
     res.update(bench_stability(min(3, args.repeats)))
+    res.update(bench_envs(max(9, args.repeats)))
     if args.json:
         print(json.dumps(res))
     else:

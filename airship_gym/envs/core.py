@@ -70,6 +70,9 @@ ENVELOPE = {"roll": math.radians(45.0), "pitch": math.radians(30.0), "airspeed":
             "altitude_band": 300.0}
 OBS_SCALES = {"airspeed_error": 5.0, "altitude_error": 50.0, "heading_error": math.pi,
               "u": 30.0, "v": 5.0, "w": 5.0, "rate": 0.2, "angle": 0.5}
+# the wind fades in over the first seconds of an episode (half cosine): the episode starts
+# from the calm-air trim, and a step into full turbulence would be a sharp-edged gust
+WIND_FADE_IN = 5.0   # s
 METRIC_NOT_DEFINED = -1.0    # rise/settling time and overshoot without a commanded change
 
 
@@ -271,6 +274,7 @@ class AirshipCore:
         self.cost = np.zeros(B)
         self.reward = np.zeros(B)
         self.status = np.zeros(B, dtype=np.int64)
+        self.done = np.zeros(B, dtype=bool)  # episode ended: reset before the next step
         self._a_shape = (B, self.n_act)
         env_ = ENVELOPE
         self._envelope = np.array([env_["roll"], env_["pitch"], *env_["airspeed"],
@@ -367,6 +371,7 @@ class AirshipCore:
         self.fields[b] = WindField(models) if models else None
         self.k[b] = 0
         self.status[b] = 0
+        self.done[b] = False
         self.reward[b] = 0.0
         self.peak_load[b] = 0.0
         self.cost_sum[b] = 0.0
@@ -403,7 +408,9 @@ class AirshipCore:
             self.WIND[b] = 0.0
             return
         psi = euler_from_quat(self.X[b, 3:7])[2]
-        self.WIND[b] = f.sample(self.x_wind, track=psi)
+        t = self.k[b] * self.T
+        fade = 1.0 if t >= WIND_FADE_IN else 0.5 * (1.0 - math.cos(math.pi * t / WIND_FADE_IN))
+        self.WIND[b] = fade * f.sample(self.x_wind, track=psi)
 
     def _measure(self, mask, accumulate, a=None):
         """Loads, errors, reward terms, status and observations of the masked rows
@@ -416,7 +423,7 @@ class AirshipCore:
             self.qd_ref, self._obs_scale, self.k, self.err_hist, self.val_hist,
             self.peak_load, self.cost_sum, self.load_limit, self.obs, self.terms,
             self.last_ratio, self.last_station_idx, self.last_moments, self.flight, self.cost,
-            self._ok, self._envelope, self.max_steps, self.reward, self.status)
+            self._ok, self._envelope, self.max_steps, self.reward, self.status, self.done)
 
     def _pk(self):
         return self._pk_shared if self.PK is None else self.PK
@@ -456,10 +463,14 @@ class AirshipCore:
             a = np.ascontiguousarray(a)
         adv = kernels.advance if B == 1 else kernels.advance_parallel
         self._ok[:] = True
-        if not adv(self.X, self.U, self.GEN, self.WIND, self._pk(), mask, a, self._active_idx,
+        code = adv(self.X, self.U, self.GEN, self.WIND, self._pk(), mask, a, self._active_idx,
                    self.trim_a, self.act, self.limits, self.lag, self._lim, self.nT,
-                   self.sim.dt, self.sim.substeps, self._ok, self.k):
+                   self.sim.dt, self.sim.substeps, self._ok, self.k, self.done)
+        if code == 1:
             raise ValueError(f"action must be finite, got {a[mask].tolist()}")
+        if code == 2:
+            raise RuntimeError("this episode has ended (terminated or truncated): call reset() "
+                               "before stepping again")
         if not self.calm:
             for b in np.flatnonzero(mask):
                 f = self.fields[b]

@@ -92,7 +92,7 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
                     for q, r in task.command.items() if r) or "none (hold the initial values)"
     wind = []
     if task.turbulence_w20:
-        wind.append(f"Dryden turbulence W20 = {task.turbulence_w20:g} m/s (moderate)")
+        wind.append(f"Dryden turbulence W20 = {task.turbulence_w20:g} m/s (light, 15 kt)")
     if task.gust:
         wind.append("one discrete 1 - cos gust per episode (2-6 m/s, 20-120 m long, normal to "
                     "the track, met 150-600 m along it)")
@@ -100,7 +100,8 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
              f"    Level trim (pitch, elevator, thrust, static deformation) at a speed drawn "
              f"from {START_SPEEDS[0]:g}-{START_SPEEDS[-1]:g} m/s\n    (0.5 m/s grid), "
              f"altitude {START_ALTITUDE:g} m, heading uniform. Commanded changes: {cmd}.\n"
-             + (f"    Wind: {'; '.join(wind)}.\n" if wind else "    Calm air unless "
+             + (f"    Wind: {'; '.join(wind)}; all wind fades in over the first 5 s.\n"
+                if wind else "    Calm air unless "
                 "``wind_ned`` / ``turbulence_w20`` / ``gust`` say otherwise.\n")]
     end = ["    ## Episode End\n",
            "    ``terminated``: structural failure (M_b / M_w >= 1 anywhere, "

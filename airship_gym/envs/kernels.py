@@ -32,13 +32,17 @@ R_TRACK, R_EFFORT, R_RATE, R_LOAD = range(4)
 
 
 @njit(cache=True, inline="always")
-def _actions_finite(a, mask):
+def _check_rows(a, mask, done):
+    """0 if the masked rows may step, 1 if one of their actions is not finite, 2 if one of
+    them has ended its episode (it must be reset first)."""
     for b in range(a.shape[0]):
         if mask[b]:
+            if done[b]:
+                return 2
             for j in range(a.shape[1]):
                 if not np.isfinite(a[b, j]):
-                    return False
-    return True
+                    return 1
+    return 0
 
 
 @njit(cache=True, inline="always")
@@ -76,41 +80,43 @@ def _advance_row(b, X, U, GEN, WIND, PK, a, active, trim_a, act, limits, lag, li
 
 @njit(cache=True)
 def advance(X, U, GEN, WIND, PK, mask, a, active, trim_a, act, limits, lag, lim, nT, dt, n,
-            ok, k):
+            ok, k, done):
     """One control step of the masked rows, one after another. ``a`` (B, n_act) in action
     units (clipped here), ``active`` the channel of each action column, ``trim_a`` (B, 4) the
     trim in action units (held channels), ``act`` (B, 4) actuator positions (updated),
     ``lag`` = exp(-T / tau), ``lim`` = rate T. A row whose step diverged keeps its previous
-    state and gets ok = False. PK: (1, L) shared constants or (B, L) per row. Returns False
-    (and changes nothing) if a masked action is not finite."""
-    if not _actions_finite(a, mask):
-        return False
+    state and gets ok = False. PK: (1, L) shared constants or (B, L) per row. Returns the
+    code of _check_rows; nothing changes unless it is 0."""
+    code = _check_rows(a, mask, done)
+    if code:
+        return code
     for b in range(X.shape[0]):
         if mask[b]:
             _advance_row(b, X, U, GEN, WIND, PK, a, active, trim_a, act, limits, lag, lim, nT,
                          dt, n, ok, k)
-    return True
+    return 0
 
 
 @njit(cache=True, parallel=True)
 def advance_parallel(X, U, GEN, WIND, PK, mask, a, active, trim_a, act, limits, lag, lim, nT,
-                     dt, n, ok, k):
+                     dt, n, ok, k, done):
     """:func:`advance` with the rows spread over numba's threads (rows are independent, so
     the result equals the serial one exactly)."""
-    if not _actions_finite(a, mask):
-        return False
+    code = _check_rows(a, mask, done)
+    if code:
+        return code
     for b in prange(X.shape[0]):
         if mask[b]:
             _advance_row(b, X, U, GEN, WIND, PK, a, active, trim_a, act, limits, lag, lim, nT,
                          dt, n, ok, k)
-    return True
+    return 0
 
 
 @njit(cache=True)
 def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd, scale,
             tracked, weights, a, a_prev, act, limits, sensor_idx, elastic_mode, q_ref, qd_ref,
             obs_scale, k, err_hist, val_hist, peak, cost_sum, load_limit, obs, terms, ratio,
-            station, moments, flight, cost, ok, envelope, max_steps, reward, status):
+            station, moments, flight, cost, ok, envelope, max_steps, reward, status, done):
     """Loads, tracking errors, reward terms and observations of the masked rows.
 
     Loads: M_y = et q_v EI psi'', M_z = et q_l EI psi'' at the load stations (q the elastic
@@ -119,7 +125,8 @@ def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd,
     terms, the peak load, the cost and a_prev are updated, and ``status`` is set: 0 running,
     1 diverged (ok False), 2 wrinkling (ratio >= 1), 3 outside the envelope (|phi| >
     envelope[0], |theta| > envelope[1], airspeed outside envelope[2:4], |h - envelope[4]| >
-    envelope[5]), 4 time limit (k >= max_steps, none of the others)."""
+    envelope[5]), 4 time limit (k >= max_steps, none of the others); ``done`` = status != 0.
+    The step counter k never exceeds max_steps here (advance refuses a done row)."""
     n2 = 2 * N
     ns = M_w.shape[0]
     for b in range(X.shape[0]):
@@ -173,7 +180,7 @@ def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd,
         e0 = vair - cmd[b, 0]
         e1 = h - cmd[b, 1]
         e2 = (psi - cmd[b, 2] + np.pi) % (2.0 * np.pi) - np.pi
-        kk = k[b]
+        kk = min(k[b], err_hist.shape[1] - 1)      # defensive: never out of bounds
         err_hist[b, kk, 0] = e0
         err_hist[b, kk, 1] = e1
         err_hist[b, kk, 2] = e2
@@ -219,6 +226,7 @@ def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd,
                 status[b] = 4
             else:
                 status[b] = 0
+            done[b] = status[b] != 0
         ### Observation
         o = obs[b]
         o[0] = e0 / obs_scale[0]

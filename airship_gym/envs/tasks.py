@@ -67,8 +67,10 @@ TASKS = {
                   {"airspeed": 0.0, "altitude": 30.0}),
     "heading": Task("heading", ("rudder",), ("heading",), {"heading": 45.0}),
     "speed": Task("speed", ("thrust",), ("airspeed",), {"airspeed": 4.0}),
-    # moderate turbulence at low altitude: W20 = 30 kt (MIL-F-8785C), sigma_w = 1.5 m/s
+    # light turbulence at low altitude: W20 = 15 kt (MIL-F-8785C), sigma_w = 0.77 m/s; the
+    # hull is close to wrinkling at a few degrees of incidence (README), so moderate
+    # turbulence (30 kt, turbulence_w20=15.4) wrinkles it within seconds without control
     "gust": Task("gust", ("elevator", "rudder", "thrust"), ("airspeed", "altitude", "heading"),
                  {"airspeed": 0.0, "altitude": 0.0, "heading": 0.0},
-                 turbulence_w20=15.4, gust=True, load_weight=3.0),
+                 turbulence_w20=7.72, gust=True, load_weight=3.0),
 }

@@ -85,6 +85,18 @@ def test_nan_action_raises_and_out_of_range_is_clipped():
         env.unwrapped.step(np.zeros(3))
 
 
+def test_stepping_an_ended_episode_is_refused():
+    env = gym.make("FlexAirshipSpeed-v0", episode_seconds=0.5).unwrapped
+    env.reset(seed=0)
+    for _ in range(5):
+        *_, truncated, _ = env.step(np.zeros(1))
+    assert truncated
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(1))
+    env.reset()
+    env.step(np.zeros(1))
+
+
 def test_human_render_mode_runs_headless():
     env = gym.make("FlexAirshipHeading-v0", render_mode="human")
     env.reset(seed=0)

@@ -123,20 +123,24 @@ def test_gust_raises_peak_bending_and_rigid_has_none():
 
 
 def test_actuator_lag_and_rate_limit():
-    """A full elevator command: the position follows y+ = c + (y - c) exp(-T/tau), capped at
-    rate * T per step (airship file: 0.15 s, 20 deg/s)."""
+    """A 10 deg elevator command: the position follows y+ = c + (y - c) exp(-T/tau), capped
+    at rate * T per step (airship file: 0.15 s, 20 deg/s): rate-limited first, then the lag.
+    (A full 25 deg command wrinkles the hull within a second at these speeds.)"""
     env = gym.make("FlexAirshipPitch-v0")
     env.reset(seed=0)
     core = env.unwrapped.core
     y = core.act[0, 0]
-    c = core.limits[0]
+    c = float(np.float32(0.4)) * core.limits[0]      # the action arrives as float32
     lag = math.exp(-0.1 / 0.15)
-    for _ in range(15):
-        env.step(np.array([1.0, core.trim_a[0, 2]], dtype=np.float32))
-        want = y + np.clip(c + (y - c) * lag - y, -math.radians(2.0), math.radians(2.0))
+    limited = 0
+    for _ in range(12):
+        env.step(np.array([0.4, core.trim_a[0, 2]], dtype=np.float32))
+        free = c + (y - c) * lag - y
+        limited += abs(free) > math.radians(2.0)
+        want = y + np.clip(free, -math.radians(2.0), math.radians(2.0))
         assert core.act[0, 0] == pytest.approx(want, rel=1e-12)
         y = want
-    assert y == pytest.approx(c, rel=1e-6) or y < c
+    assert limited >= 2 and y == pytest.approx(c, rel=1e-3)
 
 
 def test_episode_metrics_of_a_first_order_response():
