@@ -20,6 +20,7 @@ venv: $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/airship-gym modes --plot docs/modes.png
+	$(BIN)/python scripts/render_frame.py
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"
@@ -34,6 +35,7 @@ figures: $(STAMP)
 	$(BIN)/airship-gym report --out docs/eigen > /dev/null
 	$(BIN)/airship-gym et-sweep --json > docs/eigen/et_sweep.json
 	$(BIN)/airship-gym et-sweep > docs/eigen/et_sweep.txt
+	$(BIN)/python scripts/render_frame.py > /dev/null
 
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[bench]"

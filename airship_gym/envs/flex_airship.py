@@ -174,7 +174,8 @@ class FlexAirshipEnv(gym.Env):
         status = int(core.status[0])
         info = core.info_row(0)
         terminated = 0 < status < 4
-        truncated = status == 4
+        truncated = bool(core.k[0] >= core.max_steps)    # as TimeLimit: with or without
+        #                                                   a termination in the same step
         if terminated:
             info["termination"] = STATUS[status]
         if status:

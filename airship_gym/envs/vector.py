@@ -94,7 +94,7 @@ class FlexAirshipVectorEnv(VectorEnv):
         status = np.where(mask, core.status, 0)
         reward = np.where(mask, core.reward, 0.0)
         term = (status > 0) & (status < 4)
-        trunc = status == 4
+        trunc = mask & (core.k >= core.max_steps)   # as TimeLimit, also with a termination
         infos: dict = {}
         for k, v in core.info_arrays().items():
             infos[k] = np.where(mask, v, 0.0)

@@ -90,9 +90,8 @@ def test_random_actions_1e5_steps_all_ids_no_nan():
             assert np.isfinite(obs).all() and np.isfinite(r).all()
             for i in np.flatnonzero(te):
                 assert info["termination"][i] in REASONS
-            for i in np.flatnonzero(tr):
+            for i in np.flatnonzero(tr):        # the time limit, with or without an end
                 assert info["episode_steps"][i] == 600
-            assert not (te & tr).any()
         total += steps
     assert total >= 100_000
 
