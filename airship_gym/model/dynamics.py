@@ -180,7 +180,6 @@ def _inertial(out, row, v0, omega, q, qd, ip, c):
                                int(c[O_G]), int(c[O_M33]))
     wx, wy, wz = omega[0], omega[1], omega[2]
     vx, vy, vz = v0[0], v0[1], v0[2]
-    w3 = (wx, wy, wz)
     sdx = sdy = sdz = 0.0
     hqx = hqy = hqz = 0.0
     for i in range(n2):
@@ -202,15 +201,10 @@ def _inertial(out, row, v0, omega, q, qd, ip, c):
     hx = (Sy * vz - Sz * vy) + J00 * wx + J01 * wy + J02 * wz + hqx
     hy = (Sz * vx - Sx * vz) + J10 * wx + J11 * wy + J12 * wz + hqy
     hz = (Sx * vy - Sy * vx) + J20 * wx + J21 * wy + J22 * wz + hqz
-    # J_dot omega and sum qd_i qd_k C_ik
-    jdx = jdy = jdz = 0.0
+    # sum qd_i qd_k C_ik and q^T M33 qd
     cqx = cqy = cqz = 0.0
     qMqd = 0.0
     for k in range(n2):
-        o1 = oJ1 + 9 * k
-        jdx += qd[k] * (c[o1] * wx + c[o1 + 1] * wy + c[o1 + 2] * wz)
-        jdy += qd[k] * (c[o1 + 3] * wx + c[o1 + 4] * wy + c[o1 + 5] * wz)
-        jdz += qd[k] * (c[o1 + 6] * wx + c[o1 + 7] * wy + c[o1 + 8] * wz)
         for i in range(n2):
             qMqd += q[i] * c[oM + n2 * i + k] * qd[k]
             f = qd[i] * qd[k]
@@ -218,12 +212,47 @@ def _inertial(out, row, v0, omega, q, qd, ip, c):
             cqx += f * c[oc]
             cqy += f * c[oc + 1]
             cqz += f * c[oc + 2]
-            wgt = qd[i] * q[k] + q[i] * qd[k]
-            if c[oG + n2 * i + k] != 0.0 and wgt != 0.0:
-                oe = oE + 9 * (n2 * i + k)
-                jdx -= wgt * (c[oe] * wx + c[oe + 1] * wy + c[oe + 2] * wz)
-                jdy -= wgt * (c[oe + 3] * wx + c[oe + 4] * wy + c[oe + 5] * wz)
-                jdz -= wgt * (c[oe + 6] * wx + c[oe + 7] * wy + c[oe + 8] * wz)
+    # D_k = J1_k - sum_i q_i (E_ik + E_ki), so that dJ/dq_k = D_k + 2 (M33 q)_k 1 and
+    # J_dot omega = sum_k qd_k D_k omega + 2 (q^T M33 qd) omega; one pass over E serves
+    # both J_dot omega and the omega^T dJ/dq_k omega of Q_I
+    jdx = jdy = jdz = 0.0
+    ww = wx * wx + wy * wy + wz * wz
+    for k in range(n2):
+        o1 = oJ1 + 9 * k
+        d00, d01, d02 = c[o1], c[o1 + 1], c[o1 + 2]
+        d10, d11, d12 = c[o1 + 3], c[o1 + 4], c[o1 + 5]
+        d20, d21, d22 = c[o1 + 6], c[o1 + 7], c[o1 + 8]
+        for i in range(n2):
+            if c[oG + n2 * i + k] != 0.0 and q[i] != 0.0:
+                qi = q[i]
+                e1 = oE + 9 * (n2 * i + k)
+                e2 = oE + 9 * (n2 * k + i)
+                d00 -= qi * (c[e1] + c[e2])
+                d01 -= qi * (c[e1 + 1] + c[e2 + 1])
+                d02 -= qi * (c[e1 + 2] + c[e2 + 2])
+                d10 -= qi * (c[e1 + 3] + c[e2 + 3])
+                d11 -= qi * (c[e1 + 4] + c[e2 + 4])
+                d12 -= qi * (c[e1 + 5] + c[e2 + 5])
+                d20 -= qi * (c[e1 + 6] + c[e2 + 6])
+                d21 -= qi * (c[e1 + 7] + c[e2 + 7])
+                d22 -= qi * (c[e1 + 8] + c[e2 + 8])
+        dwx = d00 * wx + d01 * wy + d02 * wz
+        dwy = d10 * wx + d11 * wy + d12 * wz
+        dwz = d20 * wx + d21 * wy + d22 * wz
+        jdx += qd[k] * dwx
+        jdy += qd[k] * dwy
+        jdz += qd[k] * dwz
+        Mq = 0.0
+        for i in range(n2):
+            Mq += c[oM + n2 * k + i] * q[i]
+        wJw = 2.0 * Mq * ww + wx * dwx + wy * dwy + wz * dwz
+        cq = 0.0
+        for j in range(n2):
+            oc = oC + 3 * (n2 * k + j)
+            cq += qd[j] * (wx * c[oc] + wy * c[oc + 1] + wz * c[oc + 2])
+        p0, p1, p2 = c[oP + 3 * k], c[oP + 3 * k + 1], c[oP + 3 * k + 2]
+        vwp = vx * (wy * p2 - wz * p1) + vy * (wz * p0 - wx * p2) + vz * (wx * p1 - wy * p0)
+        out[row, 6 + k] += vwp + 0.5 * wJw + 2.0 * cq
     jdx += 2.0 * qMqd * wx
     jdy += 2.0 * qMqd * wy
     jdz += 2.0 * qMqd * wz
@@ -239,27 +268,6 @@ def _inertial(out, row, v0, omega, q, qd, ip, c):
                     - jdy - cqy)
     out[row, 5] += (-(wx * hy - wy * hx) - (vx * py - vy * px) - (sdx * vy - sdy * vx)
                     - jdz - cqz)
-    ww = wx * wx + wy * wy + wz * wz
-    for k in range(n2):
-        Mq = 0.0
-        for i in range(n2):
-            Mq += c[oM + n2 * k + i] * q[i]
-        wJw = 2.0 * Mq * ww
-        for a in range(3):
-            for b in range(3):
-                dj = c[oJ1 + 9 * k + 3 * a + b]
-                for i in range(n2):
-                    if c[oG + n2 * i + k] != 0.0:
-                        dj -= q[i] * (c[oE + 9 * (n2 * i + k) + 3 * a + b]
-                                      + c[oE + 9 * (n2 * k + i) + 3 * a + b])
-                wJw += w3[a] * dj * w3[b]
-        cq = 0.0
-        for j in range(n2):
-            oc = oC + 3 * (n2 * k + j)
-            cq += qd[j] * (wx * c[oc] + wy * c[oc + 1] + wz * c[oc + 2])
-        p0, p1, p2 = c[oP + 3 * k], c[oP + 3 * k + 1], c[oP + 3 * k + 2]
-        vwp = vx * (wy * p2 - wz * p1) + vy * (wz * p0 - wx * p2) + vz * (wx * p1 - wy * p0)
-        out[row, 6 + k] += vwp + 0.5 * wJw + 2.0 * cq
 
 
 @njit(cache=True)
