@@ -56,11 +56,12 @@ _OBS_DOC = {
 def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
     task = TASKS[task_name]
     core_doc = [f"    ## Description\n\n    {summary}\n",
-                "    The physics is the full flexible model of Li, Nahon & Sharf (AIAA J. 2009) "
-                "for the Skyship-500\n    (rigid-body motion, two bending modes per plane, "
-                "potential-flow added mass, viscous\n    crossflow, fins, controls, thrust), "
-                "stepped by RK4 (dt = 0.01 s) at 10 Hz control.\n"]
-    rows = ["    | Num | Action | Physical range |", "    |---|---|---|"]
+                "    The physics is (by default; ``variant``) the full flexible model of Li, "
+                "Nahon & Sharf (AIAA J.\n    2009) for the Skyship-500 (rigid-body motion, two "
+                "bending modes per plane, potential-flow\n    added mass, viscous crossflow, "
+                "fins, controls, thrust), stepped by RK4 (dt = 0.01 s) at 10 Hz\n    control.\n"]
+    rows = ["    | Num | Action | Physical range (the shipped Skyship-500 file) |",
+            "    |---|---|---|"]
     for i, ch in enumerate(ch for ch in CHANNELS if ch in task.actions):
         rows.append(f"    | {i} | {_ACTION_DOC[ch][0]} | {_ACTION_DOC[ch][1]} |")
     held = [ch for ch in CHANNELS if ch not in task.actions]
