@@ -1,0 +1,41 @@
+"""Classical policies and the evaluation script (issue 6, first part)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import evaluate  # noqa: E402
+
+from agents.controllers import make_policy  # noqa: E402
+
+
+@pytest.mark.parametrize("env_id", ["FlexAirshipPitch-v0", "FlexAirship-v0"])
+def test_pid_beats_zero_action_on_the_suite(env_id):
+    """Measured (README): PID returns ~400-450 per 60 s episode, zero-action below 0."""
+    pid, _ = evaluate.evaluate("pid", env_id, 2)
+    zero, _ = evaluate.evaluate("zero", env_id, 2)
+    assert pid["mean_return"] > zero["mean_return"] + 200.0
+    assert pid["structural_failures"] == 0
+    assert pid["mean_rms_altitude_error"] < 0.2 * zero["mean_rms_altitude_error"]
+
+
+def test_evaluate_json_contract_and_same_suite_same_numbers(tmp_path):
+    cmd = [sys.executable, str(ROOT / "scripts" / "evaluate.py"), "--policy", "pid", "--env",
+           "FlexAirshipSpeed-v0", "--episodes", "1", "--json", "--out", str(tmp_path)]
+    a = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    b = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    for k in ("mean_return", "std_return", "mean_peak_load_ratio", "structural_failures"):
+        assert k in a
+    assert a == b
+    assert (tmp_path / "episodes.csv").read_text().count("\n") == 2
+
+
+def test_unknown_policy_is_named():
+    with pytest.raises(ValueError, match="unknown policy"):
+        make_policy("lqr-please")
