@@ -4,7 +4,8 @@
     python scripts/evaluate.py --policy zero --env FlexAirship-v0 --out out/eval_zero
 
 ``--policy``: ``zero`` or ``pid`` (``agents/controllers.py``), or the path of a saved
-Stable-Baselines3 model (``.zip``; PPO, SAC or TD3, actions deterministic). Episodes use the
+Stable-Baselines3 model (``.zip``; PPO, SAC or TD3, actions deterministic; the
+``vecnormalize.pkl`` beside it, if any, normalises the observations). Episodes use the
 suite's seeds ``SUITE_SEEDS`` (version ``SUITE_VERSION``): episode i of every policy meets the
 same start, commands and wind. ``--json`` prints one object with ``mean_return``,
 ``std_return``, ``mean_peak_load_ratio``, ``structural_failures`` and the other means;
@@ -64,11 +65,21 @@ class _SB3Policy:
         else:
             raise ValueError(f"{path}: not a PPO, SAC or TD3 model ({last})")
         self.name = Path(path).stem
+        # VecNormalize statistics saved beside the model by scripts/train.py
+        self.norm = None
+        stats = Path(path).with_name("vecnormalize.pkl")
+        if stats.exists():
+            import pickle
+
+            with open(stats, "rb") as fh:
+                self.norm = pickle.load(fh)
 
     def reset(self, env):
         pass
 
     def act(self, obs):
+        if self.norm is not None:
+            obs = self.norm.normalize_obs(obs)
         return self.model.predict(obs, deterministic=True)[0]
 
 

@@ -1,0 +1,20 @@
+# PPO hyperparameters in the rl-baselines3-zoo format (keyed by env id). Floats are written
+# with a decimal point and an exponent sign (3.0e-4) so that PyYAML reads numbers, not strings.
+# Starting points, not tuned: SB3/zoo defaults for continuous control, 16 airships in parallel.
+FlexAirship-v0: &ppo_default
+  n_envs: 16
+  n_timesteps: 1.0e+6
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 256
+  gae_lambda: 0.95
+  gamma: 0.99
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  normalize: true
+FlexAirshipPitch-v0: *ppo_default
+FlexAirshipHeading-v0: *ppo_default
+FlexAirshipSpeed-v0: *ppo_default
+FlexAirshipGust-v0: *ppo_default

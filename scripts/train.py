@@ -1,0 +1,196 @@
+"""Train PPO or SAC (Stable-Baselines3) on an airship_gym id, on the native vector env.
+
+    python scripts/train.py --algo ppo --env FlexAirshipPitch-v0 --seed 0 --timesteps 200000
+
+Hyperparameters come from ``configs/train/<algo>.yml`` (rl-baselines3-zoo format, keyed by env
+id); ``--timesteps`` overrides ``n_timesteps``. Training runs on ``n_envs`` airships of the
+native vector env through the SB3 adapter (``airship_gym.envs.sb3``), with ``VecNormalize``
+when the config says ``normalize: true`` (its statistics are saved beside the model and
+reloaded for evaluation), an ``EvalCallback`` on a separate evaluation env (seeds of
+``scripts/evaluate.SUITE_SEEDS``), checkpoints, TensorBoard logs and a progress bar.
+
+Every run folder (``runs/<env>/<algo>_s<seed>_<time>/`` or ``--out``) holds: ``config.json``
+(the resolved hyperparameters and arguments), ``airship.toml`` (the airship file used),
+``meta.json`` (git hash, seed, command line, versions), ``model.zip``, ``vecnormalize.pkl``,
+``checkpoints/``, ``eval/`` and ``tb/``. ``--resume DIR`` continues a run from its latest
+checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))
+
+
+@dataclass
+class Args:
+    """Command-line arguments (one per field)."""
+
+    algo: str = "ppo"
+    """ppo or sac"""
+    env: str = "FlexAirshipPitch-v0"
+    """registered environment id"""
+    seed: int = 0
+    """seed of the policy, the training airships (seed + i) and the evaluation env"""
+    timesteps: int = 0
+    """training steps (0: the config's n_timesteps)"""
+    n_envs: int = 0
+    """airships trained in parallel (0: the config's n_envs)"""
+    eval_freq: int = 20000
+    """environment steps between evaluations"""
+    eval_episodes: int = 3
+    """episodes per evaluation (from the evaluation suite)"""
+    checkpoint_freq: int = 50000
+    """environment steps between checkpoints"""
+    out: str = ""
+    """run folder (default runs/<env>/<algo>_s<seed>_<time>)"""
+    resume: str = ""
+    """continue the run in this folder from its latest checkpoint"""
+    progress: bool = False
+    """show a progress bar (tqdm and rich)"""
+    set: str = ""
+    """hyperparameter overrides, "key=value,key=value" (values read as YAML)"""
+
+
+ALGOS = ("ppo", "sac")
+_RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy")
+
+
+def load_config(algo: str, env_id: str) -> dict:
+    import yaml
+
+    path = ROOT / "configs" / "train" / f"{algo}.yml"
+    cfg = yaml.safe_load(path.read_text())
+    if env_id not in cfg:
+        raise ValueError(f"{path} has no entry for {env_id!r} (has {sorted(cfg)})")
+    out = dict(cfg[env_id])
+    for k, v in out.items():
+        if isinstance(v, str) and v.replace(".", "", 1).replace("e-", "", 1).isdigit():
+            raise ValueError(f"{path}: {env_id}.{k} = {v!r} was read as a string; write "
+                             "floats as 3.0e-4")
+    return out
+
+
+def _git_hash() -> str:
+    try:
+        return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
+                              text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def train(args: Args) -> Path:
+    import gymnasium as gym
+    import stable_baselines3 as sb3
+    import torch
+    from evaluate import SUITE_SEEDS
+    from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
+
+    import airship_gym  # noqa: F401
+    from airship_gym.envs.sb3 import make_sb3_vec_env
+
+    if args.algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {args.algo!r}")
+    cfg = load_config(args.algo, args.env)
+    if args.timesteps:
+        cfg["n_timesteps"] = args.timesteps
+    if args.n_envs:
+        cfg["n_envs"] = args.n_envs
+    if args.set:
+        import yaml
+
+        for item in args.set.split(","):
+            k, sep, v = item.partition("=")
+            if not sep or not k.strip():
+                raise ValueError(f"--set wants key=value pairs, got {item!r}")
+            cfg[k.strip()] = yaml.safe_load(v)
+    resume = Path(args.resume) if args.resume else None
+    if resume:
+        run = resume
+    else:
+        run = Path(args.out) if args.out else (
+            ROOT / "runs" / args.env / f"{args.algo}_s{args.seed}_{time.strftime('%Y%m%d-%H%M%S')}")
+        run.mkdir(parents=True, exist_ok=True)
+        (run / "config.json").write_text(json.dumps({"hyperparameters": cfg,
+                                                     "args": asdict(args)}, indent=1))
+        spec = gym.spec(args.env)
+        ship = spec.kwargs.get("ship", "skyship500")
+        src = ROOT / "airship_gym" / "params" / f"{ship}.toml"
+        shutil.copy(src if src.exists() else ship, run / "airship.toml")
+        (run / "meta.json").write_text(json.dumps({
+            "git": _git_hash(), "seed": args.seed, "command": sys.argv,
+            "python": platform.python_version(), "sb3": sb3.__version__,
+            "torch": torch.__version__, "machine": f"{platform.machine()}, "
+                                                  f"{os.cpu_count()} cores"}, indent=1))
+    torch.set_num_threads(1)
+    venv = VecMonitor(make_sb3_vec_env(args.env, num_envs=int(cfg["n_envs"]), seed=args.seed))
+    # the same wrapper chain as training, so EvalCallback can copy the VecNormalize statistics
+    eval_env = VecMonitor(DummyVecEnv([lambda: gym.make(args.env)]))
+    eval_env.seed(SUITE_SEEDS[0])
+    if cfg.get("normalize", False):
+        if resume and (run / "vecnormalize.pkl").exists():
+            venv = VecNormalize.load(str(run / "vecnormalize.pkl"), venv)
+        else:
+            venv = VecNormalize(venv, gamma=float(cfg.get("gamma", 0.99)))
+        eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
+                                gamma=float(cfg.get("gamma", 0.99)))
+    hp = {k: v for k, v in cfg.items() if k not in _RUN_KEYS}
+    cls = {"ppo": sb3.PPO, "sac": sb3.SAC}[args.algo]
+    ckpts = sorted((run / "checkpoints").glob("*.zip"), key=lambda p: p.stat().st_mtime) \
+        if resume else []
+    if ckpts:
+        model = cls.load(ckpts[-1], env=venv, device="cpu")
+        done = model.num_timesteps
+    else:
+        model = cls(cfg.get("policy", "MlpPolicy"), venv, seed=args.seed, device="cpu",
+                    tensorboard_log=str(run / "tb"), verbose=0, **hp)
+        done = 0
+
+    n = max(1, int(cfg["n_envs"]))
+    callbacks = [
+        CheckpointCallback(max(1, args.checkpoint_freq // n), str(run / "checkpoints"),
+                           name_prefix="model", save_vecnormalize=True),
+        EvalCallback(eval_env, n_eval_episodes=args.eval_episodes,
+                  eval_freq=max(1, args.eval_freq // n), log_path=str(run / "eval"),
+                  best_model_save_path=str(run / "eval"), deterministic=True),
+    ]
+    remaining = max(0, int(cfg["n_timesteps"]) - done)
+    model.learn(remaining, callback=callbacks, progress_bar=args.progress,
+                reset_num_timesteps=not ckpts)
+    model.save(run / "model.zip")
+    if isinstance(venv, VecNormalize):
+        venv.save(str(run / "vecnormalize.pkl"))
+    return run
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    for f, default in Args.__dataclass_fields__.items():
+        d = default.default
+        if isinstance(d, bool):
+            ap.add_argument(f"--{f}", action="store_true")
+        else:
+            ap.add_argument(f"--{f}", type=type(d), default=d)
+    run = train(Args(**vars(ap.parse_args(argv))))
+    print(run)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

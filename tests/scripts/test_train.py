@@ -1,0 +1,61 @@
+"""Smoke tests of scripts/train.py (issue 6): ~1,000 steps of PPO and SAC on the native vector
+env, resuming from a checkpoint, VecNormalize statistics round trip, evaluation of the saved
+model."""
+
+import json
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+PY = sys.executable
+
+
+def _train(*args):
+    r = subprocess.run([PY, str(ROOT / "scripts" / "train.py"), *args], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return Path(r.stdout.strip().splitlines()[-1])
+
+
+def test_ppo_trains_resumes_and_evaluates(tmp_path):
+    run = _train("--algo", "ppo", "--env", "FlexAirshipSpeed-v0", "--timesteps", "1024",
+                 "--n_envs", "4", "--eval_freq", "512", "--eval_episodes", "1",
+                 "--checkpoint_freq", "512", "--out", str(tmp_path / "ppo"))
+    for f in ("config.json", "meta.json", "airship.toml", "model.zip", "vecnormalize.pkl"):
+        assert (run / f).exists(), f
+    meta = json.loads((run / "meta.json").read_text())
+    assert meta["seed"] == 0 and len(meta["git"]) >= 7
+    cfg = json.loads((run / "config.json").read_text())
+    assert cfg["hyperparameters"]["n_timesteps"] == 1024
+    with open(run / "vecnormalize.pkl", "rb") as fh:
+        stats = pickle.load(fh)
+    assert stats.obs_rms.count > 1000 and np.isfinite(stats.obs_rms.var).all()
+    # resume from the latest checkpoint up to 1536 steps
+    _train("--resume", str(run), "--algo", "ppo", "--env", "FlexAirshipSpeed-v0",
+           "--timesteps", "1536", "--n_envs", "4", "--eval_freq", "100000",
+           "--checkpoint_freq", "512")
+    ckpt = (run / "checkpoints").glob("model_*_steps.zip")
+    steps = sorted(int(p.stem.split("_")[1]) for p in ckpt)
+    assert steps[-1] >= 1536     # PPO rounds up to whole rollouts (n_steps x n_envs = 1024)
+    with open(run / "vecnormalize.pkl", "rb") as fh:
+        stats2 = pickle.load(fh)
+    assert stats2.obs_rms.count > stats.obs_rms.count      # continued from the saved stats
+    r = subprocess.run([PY, str(ROOT / "scripts" / "evaluate.py"), "--policy",
+                        str(run / "model.zip"), "--env", "FlexAirshipSpeed-v0", "--episodes",
+                        "1", "--json"], capture_output=True, text=True, check=True)
+    out = json.loads(r.stdout)
+    assert np.isfinite(out["mean_return"]) and out["episodes"] == 1
+
+
+def test_sac_trains(tmp_path):
+    run = _train("--algo", "sac", "--env", "FlexAirshipSpeed-v0", "--timesteps", "1000",
+                 "--n_envs", "2", "--set", "learning_starts=200,buffer_size=5000",
+                 "--eval_freq", "100000", "--checkpoint_freq", "100000",
+                 "--out", str(tmp_path / "sac"))
+    cfg = json.loads((run / "config.json").read_text())
+    assert cfg["hyperparameters"]["learning_starts"] == 200
+    assert (run / "model.zip").exists()
