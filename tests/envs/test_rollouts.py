@@ -183,3 +183,31 @@ def test_domain_randomisation_scalings_are_exact():
             o, *_ = env.step(np.zeros(4, dtype=np.float32))
             assert np.isfinite(o).all()
     assert len(set(seen)) == 4
+
+
+class _VectorRow(gym.Env):
+    """Row 0 of a one-airship native vector env, seen as a single env (for Gymnasium's
+    check_environments_match; next-step autoreset never triggers because the checker resets
+    both envs itself when an episode ends)."""
+
+    def __init__(self, env_id, **kw):
+        self.venv = gym.make_vec(env_id, num_envs=1, vectorization_mode="vector_entry_point",
+                                 **kw)
+        self.action_space = self.venv.single_action_space
+        self.observation_space = self.venv.single_observation_space
+
+    def reset(self, *, seed=None, options=None):
+        obs, _ = self.venv.reset(seed=None if seed is None else [seed])
+        return obs[0], {}
+
+    def step(self, action):
+        o, r, te, tr, _ = self.venv.step(np.asarray(action)[None])
+        return o[0], float(r[0]), bool(te[0]), bool(tr[0]), {}
+
+
+@pytest.mark.parametrize("env_id", ["FlexAirship-v0", "FlexAirshipGust-v0"])
+def test_vector_env_matches_single_env_with_gymnasium_checker(env_id):
+    from gymnasium.utils.env_match import check_environments_match
+
+    check_environments_match(gym.make(env_id).unwrapped, _VectorRow(env_id), num_steps=300,
+                             seed=3, skip_render=True, info_comparison="skip")
