@@ -95,16 +95,6 @@ def _substeps_batch(X, U, GEN, WIND, c, dt, n):
     return out
 
 
-@njit(cache=True, parallel=True)
-def _substeps_rows(X, U, GEN, WIND, PK, dt, n):
-    """As _substeps_batch, with the constant buffer of each airship in the rows of PK (B, L)
-    (domain randomisation: airships of one batch with different constants)."""
-    out = np.empty_like(X)
-    for b in prange(X.shape[0]):
-        out[b] = _substeps(X[b].copy(), U[b], GEN[b], WIND[b], PK[b], dt, n)
-    return out
-
-
 class Simulator:
     """Fixed-step simulation of one model.
 
@@ -226,24 +216,6 @@ class Simulator:
         X, U, GEN, WIND = self._check(X, U, GEN, WIND, batch=True)
         return self._check_result(_substeps_batch(X, U, GEN, WIND, self.c.pk, self.dt,
                                                   self.substeps))
-
-    def step_rows(self, X, U, WIND, GEN, PK=None):
-        """Advance B airships without raising on divergence: returns (X_new, ok (B,) bool);
-        rows that diverged hold non-finite values. For callers that have checked shapes and
-        finiteness themselves (the environments); PK (B, L): per-airship constant buffers
-        (all equal in length to ``c.pk``), or None for this simulator's constants. One
-        airship without PK takes the single-airship path (no thread dispatch)."""
-        if PK is None and X.shape[0] == 1:
-            xn, status = _step_checked(X[0], U[0], GEN[0], WIND[0], self.c.pk, self.dt,
-                                       self.substeps)
-            if status == 1:
-                self._finite(X[0], U[0], GEN[0], WIND[0])
-            return xn[None, :], np.array([status == 0])
-        if PK is None:
-            Xn = _substeps_batch(X, U, GEN, WIND, self.c.pk, self.dt, self.substeps)
-        else:
-            Xn = _substeps_rows(X, U, GEN, WIND, PK, self.dt, self.substeps)
-        return Xn, np.isfinite(Xn).all(axis=1)
 
     def force_breakdown(self, x, u, wind=None) -> dict[str, np.ndarray]:
         """Every term's [F_b, M_b, Q] (6+2N,) at state x: the names of constants.TERMS plus

@@ -27,6 +27,9 @@ import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _cli import parse_args  # noqa: E402
 
 import airship_gym  # noqa: E402,F401  (registers the ids)
 from agents.controllers import make_policy  # noqa: E402
@@ -129,16 +132,7 @@ def evaluate(policy_spec: str, env_id: str, episodes: int) -> tuple[dict, list[d
 
 
 def main(argv=None) -> int:
-    import argparse
-
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    for f, default in Args.__dataclass_fields__.items():
-        d = default.default
-        if isinstance(d, bool):
-            ap.add_argument(f"--{f}", action="store_true")
-        else:
-            ap.add_argument(f"--{f}", type=type(d), default=d)
-    args = Args(**vars(ap.parse_args(argv)))
+    args = parse_args(Args, argv, __doc__.splitlines()[0])
     summary, rows = evaluate(args.policy, args.env, args.episodes)
     if args.out:
         out = Path(args.out)

@@ -178,16 +178,9 @@ def train(args: Args) -> Path:
 
 
 def main(argv=None) -> int:
-    import argparse
+    from _cli import parse_args
 
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    for f, default in Args.__dataclass_fields__.items():
-        d = default.default
-        if isinstance(d, bool):
-            ap.add_argument(f"--{f}", action="store_true")
-        else:
-            ap.add_argument(f"--{f}", type=type(d), default=d)
-    run = train(Args(**vars(ap.parse_args(argv))))
+    run = train(parse_args(Args, argv, __doc__.splitlines()[0]))
     print(run)
     return 0
 

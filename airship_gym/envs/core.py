@@ -2,7 +2,8 @@
 
 One implementation serves both the single environment (B = 1) and the native vector
 environment (B = num_envs), so the two cannot drift apart; the physics underneath is the one
-compiled right-hand side (``Simulator.step_rows``). Every random draw of airship ``b`` comes
+compiled right-hand side, stepped by the simulator's RK4 loop inside
+``kernels.advance``. Every random draw of airship ``b`` comes
 from its own ``numpy.random.Generator`` (``rngs[b]``), in the same order in both, so a vector
 row seeded ``s + b`` reproduces a single environment seeded ``s + b`` bit for bit.
 
@@ -64,8 +65,11 @@ STATUS = ("", "diverged", "wrinkling", "envelope", "time_limit")
 
 ELASTIC_OBS = ("bending", "modal", "none")
 START_ALTITUDE = 300.0                           # m (about 1000 ft)
-START_SPEEDS = tuple(18.0 + 0.5 * k for k in range(21))   # m/s, trim speeds 18-28 m/s
-# flight envelope: leaving it ends the episode (loss of control)
+# m/s, trim speeds 18-28 m/s [E]: cruise speeds of the type, below the paper's 30 m/s cases
+# (the stand-in fin and thrust data are least certain at the extremes)
+START_SPEEDS = tuple(18.0 + 0.5 * k for k in range(21))
+# flight envelope [E]: leaving it ends the episode (loss of control); attitude limits well
+# beyond normal airship manoeuvring (a few degrees of pitch, ~10 deg of bank in turns)
 ENVELOPE = {"roll": math.radians(45.0), "pitch": math.radians(30.0), "airspeed": (5.0, 50.0),
             "altitude_band": 300.0}
 OBS_SCALES = {"airspeed_error": 5.0, "altitude_error": 50.0, "heading_error": math.pi,
@@ -252,7 +256,6 @@ class AirshipCore:
         self.GEN = np.zeros((B, 6 + 2 * self.N))
         self.WIND = np.zeros((B, self.n_wind, 3))
         self.act = np.zeros((B, 4))          # actuator positions (physical units)
-        self.trim_act = np.zeros((B, 4))
         self.a_prev = np.zeros((B, self.n_act))
         self.cmd = np.zeros((B, 3))          # commanded airspeed, altitude, heading
         self.start = np.zeros((B, 3))        # their initial values
@@ -261,7 +264,6 @@ class AirshipCore:
         self.PK = None
         self.fields: list = [None] * B
         self.err_hist = np.zeros((B, self.max_steps + 1, 3))
-        self.val_hist = np.zeros((B, self.max_steps + 1, 3))
         self.peak_load = np.zeros(B)
         self.cost_sum = np.zeros(B)
         self.last_ratio = np.zeros(B)
@@ -340,7 +342,6 @@ class AirshipCore:
         nT = self.nT
         trim_act = np.array([tr.u[0], tr.u[1], tr.u[2:2 + nT].mean(),
                              tr.u[2 + nT:2 + 2 * nT].mean()])
-        self.trim_act[b] = trim_act
         self.act[b] = trim_act
         self._input_row(b)
         # the agent's previous action: the trim positions in action units
@@ -361,6 +362,10 @@ class AirshipCore:
             sig, L = dryden_low_altitude(START_ALTITUDE, w20)
             models.append(DrydenTurbulence(sig, L, rng, ds=1.0))
         if self.gust:
+            # [E] one discrete gust per episode: amplitude 2-6 m/s (2.6-8 sigma_w of the gust
+            # task's light turbulence, sigma_w = 0.77 m/s: a strong isolated gust), gradient
+            # length 20-120 m (0.4-2.4 hull lengths, the range that loads the hull in
+            # bending), met after 150-600 m (6-30 s at these speeds)
             ang = rng.uniform(0.0, 2.0 * np.pi)        # direction normal to the track
             track_dir = np.array([-math.sin(psi0) * math.cos(ang),
                                   math.cos(psi0) * math.cos(ang), math.sin(ang)])
@@ -377,7 +382,6 @@ class AirshipCore:
         self.cost_sum[b] = 0.0
         self._wind_row(b)
         self.err_hist[b] = 0.0
-        self.val_hist[b] = 0.0
         mask = np.zeros(self.num, dtype=bool)
         mask[b] = True
         self._measure(mask, False)
@@ -388,11 +392,6 @@ class AirshipCore:
         a = act / self.limits
         a[..., 2] = 2.0 * act[..., 2] / self.limits[2] - 1.0
         return a
-
-    def _from_action(self, a_full):
-        act = a_full * self.limits
-        act[..., 2] = 0.5 * (a_full[..., 2] + 1.0) * self.limits[2]
-        return act
 
     def _input_row(self, b):
         nT = self.nT
@@ -420,7 +419,7 @@ class AirshipCore:
             self.loads.EI_psi2, self.loads.M_w, self.et, self.cmd, self.track_scale,
             self._tracked_f, self._weights, self.a_prev if a is None else a, self.a_prev,
             self.act, self.limits, self.sensor_idx, self._elastic_mode, self.q_ref,
-            self.qd_ref, self._obs_scale, self.k, self.err_hist, self.val_hist,
+            self.qd_ref, self._obs_scale, self.k, self.err_hist,
             self.peak_load, self.cost_sum, self.load_limit, self.obs, self.terms,
             self.last_ratio, self.last_station_idx, self.last_moments, self.flight, self.cost,
             self._ok, self._envelope, self.max_steps, self.reward, self.status, self.done)

@@ -115,7 +115,7 @@ def advance_parallel(X, U, GEN, WIND, PK, mask, a, active, trim_a, act, limits, 
 @njit(cache=True)
 def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd, scale,
             tracked, weights, a, a_prev, act, limits, sensor_idx, elastic_mode, q_ref, qd_ref,
-            obs_scale, k, err_hist, val_hist, peak, cost_sum, load_limit, obs, terms, ratio,
+            obs_scale, k, err_hist, peak, cost_sum, load_limit, obs, terms, ratio,
             station, moments, flight, cost, ok, envelope, max_steps, reward, status, done):
     """Loads, tracking errors, reward terms and observations of the masked rows.
 
@@ -135,7 +135,7 @@ def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd,
         x = X[b]
         pk = PK[b] if PK.shape[0] > 1 else PK[0]
         if variant == 0:
-            q = x[13:13 + n2].copy()
+            q = x[13:13 + n2]              # a view: read only
         elif variant == 2:
             q = term_forces(x, U[b], WIND[b], pk)[1]
         else:
@@ -184,9 +184,6 @@ def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd,
         err_hist[b, kk, 0] = e0
         err_hist[b, kk, 1] = e1
         err_hist[b, kk, 2] = e2
-        val_hist[b, kk, 0] = vair
-        val_hist[b, kk, 1] = h
-        val_hist[b, kk, 2] = psi
         ### Reward terms
         if accumulate:
             nt = 0.0

@@ -1,7 +1,7 @@
 """Native batched vector environment: ``gymnasium.make_vec(id, num_envs=B)``.
 
 All B airships advance through the same compiled physics in one call per step
-(``Simulator.step_rows``: a ``prange`` loop over the airships), with the same environment core
+(``kernels.advance_parallel``: a ``prange`` loop over the airships), with the same environment core
 as the single environment. Airship ``i`` of ``reset(seed=s)`` draws from a generator seeded
 ``s + i``, as Gymnasium's ``SyncVectorEnv`` seeds its sub-environments, so row ``i`` equals a
 single environment reset with seed ``s + i`` (tested bit for bit).
