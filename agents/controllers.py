@@ -26,7 +26,7 @@ import numpy as np
 from airship_gym.envs.core import OBS_SCALES
 from airship_gym.envs.tasks import CHANNELS
 
-__all__ = ["ZeroPolicy", "PIDPolicy", "make_policy"]
+__all__ = ["CLASSICAL", "ZeroPolicy", "PIDPolicy", "make_policy"]
 
 # observation indices (core.AirshipCore._obs_names)
 O_EV, O_EH, O_EPSI, O_Q, O_R, O_THETA = 0, 1, 2, 7, 8, 10
@@ -100,9 +100,16 @@ class PIDPolicy:
         return np.asarray(out, dtype=np.float32)
 
 
+CLASSICAL = ("zero", "pid", "lqr", "lqr_flex")
+
+
 def make_policy(name: str):
-    """A classical policy by name (``zero``, ``pid``)."""
-    table = {"zero": ZeroPolicy, "pid": PIDPolicy}
-    if name not in table:
-        raise ValueError(f"unknown policy {name!r}; classical policies: {sorted(table)}")
-    return table[name]()
+    """A classical policy by name: ``zero``, ``pid``, ``lqr`` (designed on the rigid linear
+    model) or ``lqr_flex`` (on the flexible one, with a Kalman filter; :mod:`agents.lqr`)."""
+    if name not in CLASSICAL:
+        raise ValueError(f"unknown policy {name!r}; classical policies: {list(CLASSICAL)}")
+    if name.startswith("lqr"):
+        from agents.lqr import LQRPolicy
+
+        return LQRPolicy("rigid" if name == "lqr" else "flexible")
+    return {"zero": ZeroPolicy, "pid": PIDPolicy}[name]()

@@ -1,15 +1,21 @@
-"""Evaluate a policy on the fixed evaluation suite of a task: per-episode metrics and a summary.
+"""Evaluate policies on the fixed evaluation suite of a task: per-episode metrics, a summary,
+a comparison table and time-history plots.
 
     python scripts/evaluate.py --policy pid --env FlexAirshipPitch-v0 --episodes 5 --json
-    python scripts/evaluate.py --policy zero --env FlexAirship-v0 --out out/eval_zero
+    python scripts/evaluate.py --policy zero,pid,lqr,lqr_flex --env FlexAirship-v0 --out out/cmp
 
-``--policy``: ``zero`` or ``pid`` (``agents/controllers.py``), or the path of a saved
-Stable-Baselines3 model (``.zip``; PPO, SAC or TD3, actions deterministic; the
-``vecnormalize.pkl`` beside it, if any, normalises the observations). Episodes use the
-suite's seeds ``SUITE_SEEDS`` (version ``SUITE_VERSION``): episode i of every policy meets the
-same start, commands and wind. ``--json`` prints one object with ``mean_return``,
-``std_return``, ``mean_peak_load_ratio``, ``structural_failures`` and the other means;
-``--out DIR`` writes ``episodes.csv`` and ``summary.json`` there.
+``--policy``: one or several (comma-separated) of ``zero``, ``pid``, ``lqr``, ``lqr_flex``
+(``agents/``), or the path of a saved Stable-Baselines3 model (``.zip``; PPO, SAC or TD3,
+actions deterministic; the ``vecnormalize.pkl`` beside it, if any, normalises the
+observations). Episodes use the suite's seeds ``SUITE_SEEDS`` (version ``SUITE_VERSION``):
+episode i of every policy meets the same start, commands and wind. ``--json`` prints one
+object with ``mean_return``, ``std_return``, ``mean_peak_load_ratio``,
+``structural_failures`` and the other means (several policies: ``{"env", "suite_version",
+"results": [one such object per policy]}``); otherwise a Markdown table with one row per
+policy. ``--out DIR`` writes, per policy, ``<name>/episodes.csv`` and ``<name>/summary.json``
+(directly in DIR for one policy), ``comparison.md`` and ``history.png``: the time histories
+of suite episode ``--plot_episode`` (commands and responses, actions, bending load) of every
+policy in one figure.
 """
 
 from __future__ import annotations
@@ -33,6 +39,7 @@ from _cli import parse_args  # noqa: E402
 
 import airship_gym  # noqa: E402,F401  (registers the ids)
 from agents.controllers import make_policy  # noqa: E402
+from airship_gym.envs.core import OBS_SCALES  # noqa: E402
 
 SUITE_VERSION = 1
 SUITE_SEEDS = tuple(10_000 + i for i in range(100))     # episode i uses SUITE_SEEDS[i]
@@ -43,7 +50,7 @@ class Args:
     """Command-line arguments (one per field)."""
 
     policy: str = "pid"
-    """zero, pid, or the path of a saved SB3 model (.zip)"""
+    """zero, pid, lqr, lqr_flex or the path of a saved SB3 model (.zip); several: comma-separated"""
     env: str = "FlexAirshipPitch-v0"
     """registered environment id"""
     episodes: int = 5
@@ -51,7 +58,9 @@ class Args:
     json: bool = False
     """print one JSON object instead of a table"""
     out: str = ""
-    """directory for episodes.csv and summary.json (nothing written if empty)"""
+    """directory for the per-episode CSV, summaries, table and plot (nothing written if empty)"""
+    plot_episode: int = 0
+    """suite episode whose time histories are plotted (with --out)"""
 
 
 class _SB3Policy:
@@ -67,7 +76,10 @@ class _SB3Policy:
                 last = exc
         else:
             raise ValueError(f"{path}: not a PPO, SAC or TD3 model ({last})")
-        self.name = Path(path).stem
+        p = Path(path)
+        # run folders hold model.zip (final) and eval/best_model.zip: name them by the run
+        self.name = p.stem if p.stem not in ("model", "best_model") else (
+            p.parent.name if p.stem == "model" else f"{p.parent.parent.name}_best")
         # VecNormalize statistics saved beside the model by scripts/train.py
         self.norm = None
         stats = Path(path).with_name("vecnormalize.pkl")
@@ -92,18 +104,45 @@ def load_policy(spec: str):
     return make_policy(spec)
 
 
-def run_episode(env, policy, seed: int) -> dict:
+HISTORY = ("t", "airspeed", "airspeed_cmd", "altitude", "altitude_cmd", "heading_error",
+           "load_ratio", "reward")
+
+
+def run_episode(env, policy, seed: int, history: dict | None = None) -> dict:
+    """One deterministic episode; its metrics. With ``history`` (a dict), the time histories
+    of HISTORY and the actions (``action_<channel>``) are filled in as arrays."""
     obs, _ = env.reset(seed=seed)
     policy.reset(env)
     ret, effort, n = 0.0, 0.0, 0
+    core = env.unwrapped.core
+    hist = {k: [] for k in HISTORY} if history is not None else None
+    acts = []
     while True:
-        a = policy.act(obs)
+        a = np.asarray(policy.act(obs))
+        if not np.all(np.isfinite(a)):
+            raise RuntimeError(f"policy {getattr(policy, 'name', policy)!r} returned a "
+                               f"non-finite action {a} at step {n} of seed {seed}")
         obs, r, term, trunc, info = env.step(a)
         ret += r
-        effort += float(np.mean(np.square(a)))
+        effort += float(np.mean(np.square(np.clip(a, -1.0, 1.0))))
         n += 1
+        if hist is not None:
+            hist["t"].append(n * core.T)
+            for k in HISTORY[1:6]:
+                if k == "heading_error":
+                    hist[k].append(float(np.degrees(obs[2] * OBS_SCALES["heading_error"])))
+                else:
+                    hist[k].append(info[k])
+            hist["load_ratio"].append(info["load_ratio"])
+            hist["reward"].append(r)
+            acts.append(np.clip(a, -1.0, 1.0))
         if term or trunc:
             break
+    if hist is not None:
+        history.update({k: np.asarray(v) for k, v in hist.items()})
+        A = np.asarray(acts).reshape(len(acts), -1)
+        for j, ch in enumerate(core.act_names):
+            history[f"action_{ch}"] = A[:, j]
     out = {"seed": seed, "return": ret, "steps": n, "control_effort": effort / n,
            "termination": info.get("termination", "time_limit"),
            "structural_failure": info.get("termination") == "wrinkling"}
@@ -111,12 +150,19 @@ def run_episode(env, policy, seed: int) -> dict:
     return out
 
 
-def evaluate(policy_spec: str, env_id: str, episodes: int) -> tuple[dict, list[dict]]:
+def evaluate(policy_spec: str, env_id: str, episodes: int,
+             history_episode: int | None = None) -> tuple[dict, list[dict]]:
+    """Run one policy on the first ``episodes`` suite seeds: (summary, per-episode rows).
+    With ``history_episode``, the summary's ``"history"`` holds that episode's histories."""
     if not 1 <= episodes <= len(SUITE_SEEDS):
         raise ValueError(f"episodes must be in 1..{len(SUITE_SEEDS)}, got {episodes}")
+    if history_episode is not None and not 0 <= history_episode < episodes:
+        raise ValueError(f"plot_episode must be in 0..{episodes - 1}, got {history_episode}")
     env = gym.make(env_id)
     policy = load_policy(policy_spec)
-    rows = [run_episode(env, policy, s) for s in SUITE_SEEDS[:episodes]]
+    rows, hist = [], {}
+    for i, s in enumerate(SUITE_SEEDS[:episodes]):
+        rows.append(run_episode(env, policy, s, hist if i == history_episode else None))
     R = np.array([r["return"] for r in rows])
     summary = {"policy": getattr(policy, "name", policy_spec), "env": env_id,
                "suite_version": SUITE_VERSION, "episodes": episodes,
@@ -128,26 +174,119 @@ def evaluate(policy_spec: str, env_id: str, episodes: int) -> tuple[dict, list[d
     for k in rows[0]:
         if k.startswith("rms_"):
             summary[f"mean_{k}"] = float(np.mean([r[k] for r in rows]))
+    if history_episode is not None:
+        summary["history"] = hist
     return summary, rows
+
+
+TABLE_COLUMNS = (("mean_return", "return", "{:.1f}"), ("mean_rms_airspeed_error",
+                 "RMS e_V [m/s]", "{:.2f}"), ("mean_rms_altitude_error", "RMS e_h [m]",
+                 "{:.2f}"), ("mean_rms_heading_error", "RMS e_psi [deg]", "{:.2f}"),
+                 ("mean_peak_load_ratio", "peak M/M_w", "{:.3f}"),
+                 ("structural_failures", "wrinkled", "{:d}"),
+                 ("mean_control_effort", "effort", "{:.3f}"))
+
+
+def comparison_table(summaries: list[dict]) -> str:
+    """A Markdown table, one row per policy (return as mean +- std over the episodes; the
+    heading error in degrees)."""
+    cols = [c for c in TABLE_COLUMNS if all(c[0] in s for s in summaries)]
+    lines = ["| policy | " + " | ".join(h for _, h, _ in cols) + " |",
+             "|---" * (len(cols) + 1) + "|"]
+    for s in summaries:
+        cells = []
+        for k, _, fmt in cols:
+            v = s[k]
+            if k == "mean_return":
+                cells.append(f"{v:.1f} ± {s['std_return']:.1f}")
+            elif k == "mean_rms_heading_error":
+                cells.append(fmt.format(np.degrees(v)))
+            else:
+                cells.append(fmt.format(v))
+        lines.append(f"| {s['policy']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def plot_histories(summaries: list[dict], path: str | Path) -> Path:
+    """One figure: tracked quantities against their commands, actions, bending load."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    hs = [(s["policy"], s["history"]) for s in summaries]
+    chans = [k for k in hs[0][1] if k.startswith("action_")]
+    panels = [("airspeed", "airspeed [m/s]"), ("altitude", "altitude [m]"),
+              ("heading_error", "heading error [deg]")] + [(k, k.replace("_", " ") + " [-]")
+                                                           for k in chans] + \
+             [("load_ratio", "M_b / M_w [-]")]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(6.0, 1.35 * len(panels) + 0.6),
+                             sharex=True)
+    for ax, (k, label) in zip(axes, panels, strict=True):
+        for j, (name, h) in enumerate(hs):
+            ax.plot(h["t"], h[k], lw=1.0, color=f"C{j}", label=name)
+        if f"{k}_cmd" in hs[0][1]:
+            ax.plot(hs[0][1]["t"], hs[0][1][f"{k}_cmd"], "k--", lw=0.8, label="command")
+        if k == "load_ratio":
+            ax.axhline(1.0, color="r", lw=0.8, ls=":", label="wrinkling")
+        ax.set_ylabel(label, fontsize=7)
+        ax.tick_params(labelsize=7)
+    axes[0].legend(fontsize=6, ncol=min(len(hs) + 1, 4), loc="best")
+    axes[-1].set_xlabel("t [s]", fontsize=8)
+    fig.suptitle(f"{summaries[0]['env']}: suite episode {summaries[0].get('history_episode', 0)}",
+                 fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def _write_rows(out: Path, summary: dict, rows: list[dict]) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    keys = sorted({k for r in rows for k in r})
+    with open(out / "episodes.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    (out / "summary.json").write_text(json.dumps(
+        {k: v for k, v in summary.items() if k != "history"}, indent=1))
+
+
+def compare(specs: list[str], env_id: str, episodes: int, out: str | Path | None = None,
+            plot_episode: int = 0) -> list[dict]:
+    """Evaluate several policies on the same suite episodes; with ``out``, write their rows,
+    summaries, ``comparison.md`` and ``history.png``."""
+    results = []
+    for spec in specs:
+        s, rows = evaluate(spec, env_id, episodes, plot_episode if out else None)
+        s["history_episode"] = plot_episode
+        results.append(s)
+        if out:
+            _write_rows(Path(out) / s["policy"] if len(specs) > 1 else Path(out), s, rows)
+    if out:
+        out = Path(out)
+        (out / "comparison.md").write_text(comparison_table(results) + "\n")
+        plot_histories(results, out / "history.png")
+    for s in results:
+        s.pop("history", None)
+        s.pop("history_episode", None)
+    return results
 
 
 def main(argv=None) -> int:
     args = parse_args(Args, argv, __doc__.splitlines()[0])
-    summary, rows = evaluate(args.policy, args.env, args.episodes)
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        keys = sorted({k for r in rows for k in r})
-        with open(out / "episodes.csv", "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=keys)
-            w.writeheader()
-            w.writerows(rows)
-        (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    specs = [p.strip() for p in args.policy.split(",") if p.strip()]
+    if not specs:
+        raise SystemExit("--policy names no policy")
+    results = compare(specs, args.env, args.episodes, args.out or None, args.plot_episode)
     if args.json:
-        print(json.dumps(summary))
+        print(json.dumps(results[0] if len(results) == 1 else
+                         {"env": args.env, "suite_version": SUITE_VERSION,
+                          "results": results}))
     else:
-        for k, v in summary.items():
-            print(f"{k:<28} {v:.4g}" if isinstance(v, float) else f"{k:<28} {v}")
+        print(comparison_table(results))
     return 0
 
 

@@ -84,6 +84,41 @@ def load_config(algo: str, env_id: str) -> dict:
     return out
 
 
+def policy_kwargs(text: str) -> dict:
+    """The zoo writes ``policy_kwargs`` as a Python expression, e.g.
+    ``"dict(net_arch=[64, 64])"``; evaluate it with only ``dict`` and ``torch.nn`` in scope
+    (no builtins), as rl-baselines3-zoo does."""
+    import torch.nn as nn
+
+    try:
+        out = eval(text, {"__builtins__": {}}, {"dict": dict, "nn": nn})  # noqa: S307
+    except Exception as exc:
+        raise ValueError(f"policy_kwargs {text!r} is not a dict(...) expression: {exc}") \
+            from exc
+    if not isinstance(out, dict):
+        raise ValueError(f"policy_kwargs {text!r} must evaluate to a dict, got {type(out)}")
+    return out
+
+
+def _git_dirty() -> bool | None:
+    """Whether tracked files differ from the commit (the hash alone would not repeat it)."""
+    try:
+        out = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain",
+                              "--untracked-files=no"], capture_output=True, text=True,
+                             check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return bool(out.strip())
+
+
+def _numba_threads() -> int:
+    """Threads of the vector env's parallel kernel (NUMBA_NUM_THREADS; 1 per concurrent run
+    when several share a machine, as scripts/sweep.py sets)."""
+    import numba
+
+    return int(numba.config.NUMBA_NUM_THREADS)
+
+
 def _git_hash() -> str:
     try:
         return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
@@ -132,10 +167,11 @@ def train(args: Args) -> Path:
         src = ROOT / "airship_gym" / "params" / f"{ship}.toml"
         shutil.copy(src if src.exists() else ship, run / "airship.toml")
         (run / "meta.json").write_text(json.dumps({
-            "git": _git_hash(), "seed": args.seed, "command": sys.argv,
+            "git": _git_hash(), "git_dirty": _git_dirty(), "seed": args.seed, "command": sys.argv,
             "python": platform.python_version(), "sb3": sb3.__version__,
             "torch": torch.__version__, "machine": f"{platform.machine()}, "
-                                                  f"{os.cpu_count()} cores"}, indent=1))
+                                                  f"{os.cpu_count()} cores",
+            "threads": {"torch": 1, "numba": _numba_threads()}}, indent=1))
     torch.set_num_threads(1)
     venv = VecMonitor(make_sb3_vec_env(args.env, num_envs=int(cfg["n_envs"]), seed=args.seed))
     # the same wrapper chain as training, so EvalCallback can copy the VecNormalize statistics
@@ -149,6 +185,8 @@ def train(args: Args) -> Path:
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
                                 gamma=float(cfg.get("gamma", 0.99)))
     hp = {k: v for k, v in cfg.items() if k not in _RUN_KEYS}
+    if isinstance(hp.get("policy_kwargs"), str):
+        hp["policy_kwargs"] = policy_kwargs(hp["policy_kwargs"])
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC}[args.algo]
     ckpts = sorted((run / "checkpoints").glob("*.zip"), key=lambda p: p.stat().st_mtime) \
         if resume else []
@@ -169,11 +207,17 @@ def train(args: Args) -> Path:
                   best_model_save_path=str(run / "eval"), deterministic=True),
     ]
     remaining = max(0, int(cfg["n_timesteps"]) - done)
+    t0 = time.perf_counter()
     model.learn(remaining, callback=callbacks, progress_bar=args.progress,
                 reset_num_timesteps=not ckpts)
     model.save(run / "model.zip")
     if isinstance(venv, VecNormalize):
         venv.save(str(run / "vecnormalize.pkl"))
+    # wall-clock time of training (summed over resumed segments) for the results table
+    meta = json.loads((run / "meta.json").read_text())
+    meta["train_seconds"] = meta.get("train_seconds", 0.0) + time.perf_counter() - t0
+    meta["timesteps"] = int(model.num_timesteps)
+    (run / "meta.json").write_text(json.dumps(meta, indent=1))
     return run
 
 

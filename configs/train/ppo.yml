@@ -3,7 +3,7 @@
 # Starting points, not tuned: SB3/zoo defaults for continuous control, 16 airships in parallel.
 FlexAirship-v0: &ppo_default
   n_envs: 16
-  n_timesteps: 1.0e+6
+  n_timesteps: 5.0e+5
   policy: MlpPolicy
   n_steps: 256
   batch_size: 256

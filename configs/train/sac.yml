@@ -1,18 +1,22 @@
 # SAC hyperparameters in the rl-baselines3-zoo format (keyed by env id); floats written so
 # that PyYAML reads numbers (1.0e-4, not 1e-4). Starting points from the zoo's continuous-
-# control defaults, not tuned here.
+# control defaults (learning rate, batch, tau, gamma), not tuned here. Changed for the CPU
+# budget of the published baselines (README): a [64, 64] network (the [256, 256] default ran
+# at ~40 gradient steps/s on one shared core, ~4x slower) and 2 gradient steps per step of
+# the 4 airships (0.5 updates per transition).
 FlexAirship-v0: &sac_default
   n_envs: 4
-  n_timesteps: 3.0e+5
+  n_timesteps: 1.0e+5
   policy: MlpPolicy
+  policy_kwargs: "dict(net_arch=[64, 64])"
   learning_rate: 3.0e-4
-  buffer_size: 300000
+  buffer_size: 100000
   batch_size: 256
   learning_starts: 5000
   gamma: 0.99
   tau: 0.005
   train_freq: 1
-  gradient_steps: 1
+  gradient_steps: 2
   normalize: true
 FlexAirshipPitch-v0: *sac_default
 FlexAirshipHeading-v0: *sac_default
