@@ -6,27 +6,29 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: venv demo test test-all lint figures bench clean
+.PHONY: venv demo test test-all test-slow lint figures bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	# torch is pinned to the CPU wheel (an unpinned torch pulls a multi-GB CUDA build).
 	$(BIN)/python -m pip install --quiet "torch==2.13.0"
-	$(BIN)/python -m pip install --quiet -e ".[dev,plot,train]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,plot,train,sweep]"
 	touch $(STAMP)
 
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/airship-gym modes --plot docs/modes.png
-	$(BIN)/python scripts/render_frame.py
+	$(BIN)/python scripts/demo.py
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"
 
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -q -m slow
 
 figures: $(STAMP)
 	$(BIN)/airship-gym modes --plot docs/modes.png > /dev/null

@@ -111,6 +111,16 @@ def _git_dirty() -> bool | None:
     return bool(out.strip())
 
 
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
 def _numba_threads() -> int:
     """Threads of the vector env's parallel kernel (NUMBA_NUM_THREADS; 1 per concurrent run
     when several share a machine, as scripts/sweep.py sets)."""
@@ -127,7 +137,9 @@ def _git_hash() -> str:
         return "unknown"
 
 
-def train(args: Args) -> Path:
+def train(args: Args, after_eval=None) -> Path:
+    """Train one run (module docstring); its folder. ``after_eval(timesteps, mean_return)``
+    is called after every evaluation (scripts/sweep.py reports it to Ray Tune)."""
     import gymnasium as gym
     import stable_baselines3 as sb3
     import torch
@@ -171,7 +183,8 @@ def train(args: Args) -> Path:
             "python": platform.python_version(), "sb3": sb3.__version__,
             "torch": torch.__version__, "machine": f"{platform.machine()}, "
                                                   f"{os.cpu_count()} cores",
-            "threads": {"torch": 1, "numba": _numba_threads()}}, indent=1))
+            "cpu": _cpu_model(), "threads": {"torch": 1, "numba": _numba_threads()}},
+            indent=1))
     torch.set_num_threads(1)
     venv = VecMonitor(make_sb3_vec_env(args.env, num_envs=int(cfg["n_envs"]), seed=args.seed))
     # the same wrapper chain as training, so EvalCallback can copy the VecNormalize statistics
@@ -203,8 +216,9 @@ def train(args: Args) -> Path:
         CheckpointCallback(max(1, args.checkpoint_freq // n), str(run / "checkpoints"),
                            name_prefix="model", save_vecnormalize=True),
         EvalCallback(eval_env, n_eval_episodes=args.eval_episodes,
-                  eval_freq=max(1, args.eval_freq // n), log_path=str(run / "eval"),
-                  best_model_save_path=str(run / "eval"), deterministic=True),
+                     eval_freq=max(1, args.eval_freq // n), log_path=str(run / "eval"),
+                     best_model_save_path=str(run / "eval"), deterministic=True,
+                     callback_after_eval=_AfterEval(after_eval) if after_eval else None),
     ]
     remaining = max(0, int(cfg["n_timesteps"]) - done)
     t0 = time.perf_counter()
@@ -219,6 +233,19 @@ def train(args: Args) -> Path:
     meta["timesteps"] = int(model.num_timesteps)
     (run / "meta.json").write_text(json.dumps(meta, indent=1))
     return run
+
+
+def _AfterEval(fn):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class AfterEval(BaseCallback):
+        """Calls fn(timesteps, mean evaluation return) after each EvalCallback evaluation."""
+
+        def _on_step(self) -> bool:
+            fn(int(self.num_timesteps), float(self.parent.last_mean_reward))
+            return True
+
+    return AfterEval()
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,202 @@
+"""Seeds x algorithms x tasks (and hyperparameter searches) on Ray Tune, in the run-folder
+format of scripts/train.py.
+
+    python scripts/sweep.py --algos ppo,sac --envs FlexAirshipPitch-v0,FlexAirship-v0 \\
+        --seeds 0,1,2 --root runs/baselines
+    python scripts/sweep.py --algos ppo --envs FlexAirshipPitch-v0 --seeds 0 \\
+        --search "learning_rate=loguniform(1e-4,1e-3),n_epochs=choice(5,10)" --samples 8
+    python scripts/sweep.py ... --address ray://head-node:10001     # an existing cluster
+
+Every trial is one ``train.train`` call with one CPU (``--cpus_per_trial``) and one thread
+for torch, numba and BLAS, so trials run side by side without oversubscribing the cores. By
+default Ray starts in this process, on this machine; ``--address`` connects to a running Ray
+cluster instead (the workers need this repository and its install at the same path). Grid
+trials land in ``<root>/<env>/<algo>_s<seed>/``, search trials in
+``<root>/<env>/<algo>_s<seed>_t<trial>/`` (their sampled values in config.json); a folder that
+already holds a ``model.zip`` is skipped, so a sweep can be re-run to fill the gaps.
+``scripts/results.py --runs <root>`` makes the tables and curves from the folders. Every trial
+reports ``eval_return`` (the mean return of each evaluation) to Tune; searches rank trials by
+its last value.
+
+``--search`` takes ``key=fn(args)`` with fn one of Tune's ``uniform``, ``loguniform``,
+``choice``, ``randint`` (values read as YAML). Ray is the optional ``sweep`` extra:
+``pip install 'airship_gym[sweep]'``.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))
+
+# one thread per trial for every library; set before numba or torch are imported anywhere
+THREAD_VARS = {"NUMBA_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+               "MKL_NUM_THREADS": "1"}
+
+
+@dataclass
+class Args:
+    """Command-line arguments (one per field)."""
+
+    algos: str = "ppo,sac"
+    """comma-separated algorithms"""
+    envs: str = "FlexAirshipPitch-v0,FlexAirship-v0"
+    """comma-separated environment ids"""
+    seeds: str = "0,1,2"
+    """comma-separated seeds"""
+    root: str = "runs/sweep"
+    """folder of the run folders (relative to the repository)"""
+    timesteps: int = 0
+    """training steps per trial (0: each config's n_timesteps)"""
+    n_envs: int = 0
+    """airships per trial (0: the config's)"""
+    eval_freq: int = 20000
+    """environment steps between evaluations"""
+    search: str = ""
+    """hyperparameter search space, "key=fn(args),..." (Tune sampling functions)"""
+    samples: int = 1
+    """samples of the search space per grid point"""
+    cpus_per_trial: float = 1.0
+    """CPUs Ray reserves for each trial"""
+    address: str = ""
+    """address of an existing Ray cluster (default: start Ray in this process)"""
+    max_concurrent: int = 0
+    """trials at once (0: as many as the CPUs allow)"""
+
+
+_FN = re.compile(r"^(uniform|loguniform|choice|randint)\((.*)\)$")
+
+
+def parse_search(text: str) -> dict:
+    """``"lr=loguniform(1e-4,1e-3),n_epochs=choice(5,10)"`` -> Tune sampling objects."""
+    import yaml
+    from ray import tune
+
+    space = {}
+    for item in re.split(r",(?![^()]*\))", text):
+        if not item.strip():
+            continue
+        k, sep, v = item.partition("=")
+        m = _FN.match(v.strip())
+        if not sep or not k.strip() or not m:
+            raise ValueError(f"--search wants key=fn(args) with fn in uniform, loguniform, "
+                             f"choice, randint; got {item!r}")
+        vals = [yaml.safe_load(a) for a in m.group(2).split(",")]
+        fn = getattr(tune, m.group(1))
+        space[k.strip()] = fn(vals) if m.group(1) == "choice" else fn(*vals)
+    return space
+
+
+def run_dir(root: Path, cfg: dict, trial: str | None) -> Path:
+    name = f"{cfg['algo']}_s{cfg['seed']}" + (f"_t{trial}" if trial else "")
+    return root / cfg["env"] / name
+
+
+def trial_fn(cfg: dict) -> None:
+    """One Tune trial: train one run into its folder and report the evaluations."""
+    for k, v in THREAD_VARS.items():
+        os.environ[k] = v
+    import train
+    from ray import tune
+
+    hp = cfg.get("hyperparameters", {})
+    trial = tune.get_context().get_trial_id() if hp else None
+    out = run_dir(Path(cfg["root"]), cfg, trial)
+    if (out / "model.zip").exists():
+        tune.report({"eval_return": float("nan"), "skipped": True})
+        return
+    sets = ",".join(f"{k}={v}" for k, v in hp.items())
+    args = train.Args(algo=cfg["algo"], env=cfg["env"], seed=int(cfg["seed"]),
+                      timesteps=int(cfg["timesteps"]), n_envs=int(cfg["n_envs"]),
+                      eval_freq=int(cfg["eval_freq"]), out=str(out), set=sets)
+    last = {"eval_return": float("nan")}
+
+    def after_eval(steps, mean_return):
+        last["eval_return"] = mean_return
+        tune.report({"eval_return": mean_return, "timesteps": steps})
+
+    train.train(args, after_eval=after_eval)
+    tune.report({"eval_return": last["eval_return"], "done": True})
+
+
+def sweep(args: Args):
+    """Run the grid (and search) on Ray Tune; the Tune result grid."""
+    for k, v in THREAD_VARS.items():
+        os.environ.setdefault(k, v)
+    try:
+        import ray
+        from ray import tune
+    except ImportError as exc:
+        raise SystemExit("scripts/sweep.py needs Ray Tune: pip install 'airship_gym[sweep]'") \
+            from exc
+    import train
+
+    algos = [a.strip() for a in args.algos.split(",") if a.strip()]
+    for a in algos:
+        if a not in train.ALGOS:
+            raise SystemExit(f"unknown algorithm {a!r}; known: {train.ALGOS}")
+    envs = [e.strip() for e in args.envs.split(",") if e.strip()]
+    import gymnasium as gym
+
+    import airship_gym  # noqa: F401
+
+    for e in envs:
+        if e not in gym.registry:
+            raise SystemExit(f"unknown environment id {e!r}")
+    seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
+    if not (algos and envs and seeds):
+        raise SystemExit("--algos, --envs and --seeds must each name at least one value")
+    root = Path(args.root)
+    root = root if root.is_absolute() else ROOT / root
+    space = {"algo": tune.grid_search(algos), "env": tune.grid_search(envs),
+             "seed": tune.grid_search(seeds), "root": str(root),
+             "timesteps": args.timesteps, "n_envs": args.n_envs, "eval_freq": args.eval_freq}
+    if args.search:
+        space["hyperparameters"] = parse_search(args.search)
+    env_vars = dict(THREAD_VARS, PYTHONPATH=os.pathsep.join(
+        [str(ROOT), str(ROOT / "scripts"), os.environ.get("PYTHONPATH", "")]))
+    if args.address:
+        ray.init(address=args.address, runtime_env={"env_vars": env_vars})
+    else:
+        ray.init(num_cpus=os.cpu_count(), include_dashboard=False,
+                 runtime_env={"env_vars": env_vars}, log_to_driver=False)
+    try:
+        tuner = tune.Tuner(
+            tune.with_resources(trial_fn, {"cpu": args.cpus_per_trial}),
+            param_space=space,
+            tune_config=tune.TuneConfig(num_samples=args.samples, metric="eval_return",
+                                        mode="max",
+                                        max_concurrent_trials=args.max_concurrent or None),
+            run_config=tune.RunConfig(name="sweep", storage_path=str(root / "_tune"),
+                                      verbose=1))
+        return tuner.fit()
+    finally:
+        ray.shutdown()
+
+
+def main(argv=None) -> int:
+    from _cli import parse_args
+
+    args = parse_args(Args, argv, __doc__.splitlines()[0])
+    grid = sweep(args)
+    errors = [r.error for r in grid if r.error]
+    for r in grid:
+        m = r.metrics or {}
+        cfg = r.config
+        print(f"{cfg['env']:<24} {cfg['algo']:<4} seed {cfg['seed']}  eval_return "
+              f"{m.get('eval_return', float('nan')):.1f}"
+              + (f"  {cfg['hyperparameters']}" if "hyperparameters" in cfg else ""))
+    if errors:
+        print(f"{len(errors)} trial(s) failed; first error: {errors[0]}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,95 @@
+"""The baseline pipeline end to end (issue 6): the demo (train PPO, compare with the classical
+controllers, table and plots), the results script on run folders, several policies in one
+evaluation, and the Ray Tune sweep."""
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+PY = sys.executable
+
+
+def _run(script, *args):
+    r = subprocess.run([PY, str(ROOT / "scripts" / script), *map(str, args)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return r.stdout
+
+
+@pytest.fixture(scope="module")
+def demo_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo")
+    stdout = _run("demo.py", "--timesteps", 1024, "--episodes", 1, "--out", out,
+                  "--no-progress")
+    return out, stdout
+
+
+def test_demo_trains_evaluates_and_writes_the_comparison(demo_dir):
+    out, stdout = demo_dir
+    table = (out / "comparison.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("| ")][1:]
+    assert [r.split("|")[1].strip() for r in rows] == ["ppo", "zero", "pid", "lqr",
+                                                      "lqr_flex"]
+    assert table in stdout
+    for f in ("history.png", "learning_curve.png", "ppo/model.zip", "ppo/vecnormalize.pkl",
+              "ppo/meta.json", "pid/episodes.csv", "ppo/summary.json"):
+        assert (out / f).exists(), f
+    meta = json.loads((out / "ppo" / "meta.json").read_text())
+    assert meta["timesteps"] >= 1024 and meta["train_seconds"] > 0
+
+
+def test_results_table_from_run_folders(demo_dir, tmp_path):
+    out, _ = demo_dir
+    runs = tmp_path / "runs" / "FlexAirship-v0"
+    for seed in (0, 1):      # the same trained run twice stands for two seeds
+        shutil.copytree(out / "ppo", runs / f"ppo_s{seed}")
+    readme = tmp_path / "README.md"
+    readme.write_text("intro\n<!-- results:begin -->\nold\n<!-- results:end -->\nrest\n")
+    _run("results.py", "--runs", tmp_path / "runs", "--episodes", 1, "--out",
+         tmp_path / "res", "--controllers", "zero", "--readme", readme)
+    md = (tmp_path / "res" / "results.md").read_text()
+    assert "PPO (2 seeds)" in md and "| zero |" in md and "training steps per seed" in md
+    # identical seeds: the over-seed std is 0
+    data = json.loads((tmp_path / "res" / "results.json").read_text())
+    row = data["FlexAirship-v0"]["learned"][0]
+    assert row["seeds"] == 2 and row["std_return"] == 0.0
+    assert (tmp_path / "res" / "learning_curves.png").exists()
+    text = readme.read_text()
+    assert "old" not in text and md in text and text.startswith("intro") and \
+        text.endswith("rest\n")
+    # the suite evaluation is cached in the run folder
+    assert list((runs / "ppo_s0").glob("suite_eval_v*_1.json"))
+
+
+def test_evaluate_compares_several_policies(tmp_path):
+    out = _run("evaluate.py", "--policy", "zero,pid", "--env", "FlexAirshipSpeed-v0",
+               "--episodes", 1, "--json", "--out", tmp_path)
+    res = json.loads(out)
+    assert [r["policy"] for r in res["results"]] == ["zero", "pid"]
+    assert res["results"][1]["mean_return"] > res["results"][0]["mean_return"]
+    assert (tmp_path / "history.png").exists() and (tmp_path / "zero" / "episodes.csv").exists()
+    lines = (tmp_path / "comparison.md").read_text().splitlines()
+    assert sum(line.startswith("| ") for line in lines) == 3      # header and 2 rows
+
+
+@pytest.mark.slow   # ~1.5 min: Ray starts twice (run by .ci/run after the default tests)
+def test_ray_tune_sweep_writes_run_folders_and_skips_finished_ones(tmp_path):
+    pytest.importorskip("ray.tune")
+    args = ("--algos", "ppo", "--envs", "FlexAirshipSpeed-v0", "--seeds", "0,1",
+            "--timesteps", 512, "--n_envs", 2, "--eval_freq", 512, "--root", tmp_path)
+    out = _run("sweep.py", *args)
+    for seed in (0, 1):
+        run = tmp_path / "FlexAirshipSpeed-v0" / f"ppo_s{seed}"
+        assert (run / "model.zip").exists() and (run / "meta.json").exists()
+        assert json.loads((run / "meta.json").read_text())["threads"]["numba"] == 1
+    done = [line for line in out.splitlines()
+            if line.startswith("FlexAirshipSpeed-v0") and "eval_return" in line]
+    assert len(done) == 2
+    stamp = (tmp_path / "FlexAirshipSpeed-v0" / "ppo_s0" / "model.zip").stat().st_mtime
+    _run("sweep.py", *args)
+    assert (tmp_path / "FlexAirshipSpeed-v0" / "ppo_s0" / "model.zip").stat().st_mtime == stamp
