@@ -271,7 +271,7 @@ class AirshipCore:
         self.last_moments = np.zeros((B, 2, self.loads.eps.size))
         self.trim_a = np.zeros((B, 4))       # trim positions in action units
         self.obs = np.zeros((B, len(self.obs_names)), dtype=np.float32)
-        self.terms = np.zeros((B, 4))        # reward terms: tracking, effort, rate, load
+        self.terms = np.zeros((B, 5))        # reward terms: tracking, effort, rate, load, failure
         self.flight = np.zeros((B, 5))       # airspeed, altitude, phi, theta, psi
         self.cost = np.zeros(B)
         self.reward = np.zeros(B)
@@ -289,7 +289,7 @@ class AirshipCore:
         self._lim = self.rate * self.T
         self._tracked_f = self.tracked.astype(float)
         self._weights = np.array([self.weights[k] for k in ("tracking", "effort", "rate",
-                                                            "load")])
+                                                            "load", "failure")])
         self._elastic_mode = ELASTIC_OBS.index(self.elastic_obs)
         self._obs_scale = np.array([OBS_SCALES[k] for k in ("airspeed_error", "altitude_error",
                                                             "heading_error", "u", "v", "w",
@@ -485,7 +485,7 @@ class AirshipCore:
         t, fl, cmd = self.terms[b], self.flight[b], self.cmd[b]
         return {"reward_tracking": float(t[0]), "reward_effort": float(t[1]),
                 "reward_rate": float(t[2]), "reward_load": float(t[3]),
-                "load_ratio": float(self.last_ratio[b]),
+                "reward_failure": float(t[4]), "load_ratio": float(self.last_ratio[b]),
                 "load_station": float(self.loads.eps[self.last_station_idx[b]]),
                 "cost": float(self.cost[b]), "airspeed": float(fl[0]),
                 "altitude": float(fl[1]), "airspeed_cmd": float(cmd[0]),
@@ -496,7 +496,8 @@ class AirshipCore:
         t, fl, cmd = self.terms, self.flight, self.cmd
         return {"reward_tracking": t[:, 0].copy(), "reward_effort": t[:, 1].copy(),
                 "reward_rate": t[:, 2].copy(), "reward_load": t[:, 3].copy(),
-                "load_ratio": self.last_ratio.copy(), "load_station": self.last_station,
+                "reward_failure": t[:, 4].copy(), "load_ratio": self.last_ratio.copy(),
+                "load_station": self.last_station,
                 "cost": self.cost.copy(), "airspeed": fl[:, 0].copy(),
                 "altitude": fl[:, 1].copy(), "airspeed_cmd": cmd[:, 0].copy(),
                 "altitude_cmd": cmd[:, 1].copy(), "heading_cmd": cmd[:, 2].copy()}

@@ -87,7 +87,10 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
            "exp(-(e / s)^2), s = 1 m/s, 5 m, 5 deg;",
            f"    * ``effort`` = -{w['effort']:g} * mean(a^2);",
            f"    * ``rate`` = -{w['rate']:g} * mean((a - a_prev)^2);",
-           f"    * ``load`` = -{w['load']:g} * (M_b / M_w)^2 at the most loaded hull station.\n",
+           f"    * ``load`` = -{w['load']:g} * (M_b / M_w)^2 at the most loaded hull station;",
+           f"    * ``failure`` (only on a ``terminated`` step) = -{w['failure']:g} * steps left * "
+           f"{w['effort'] + 4 * w['rate'] + w['load']:g} (the worst reward of a flying step), "
+           "so that\n      ending an episode early never pays better than flying on.\n",
            "    ``info['cost']`` = max(0, M_b / M_w - load_limit) for safe RL.\n"]
     cmd = ", ".join(f"{q} +-{r:g} {'m/s' if q == 'airspeed' else 'm' if q == 'altitude' else 'deg'}"
                     for q, r in task.command.items() if r) or "none (hold the initial values)"

@@ -122,7 +122,8 @@ def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd,
     Loads: M_y = et q_v EI psi'', M_z = et q_l EI psi'' at the load stations (q the elastic
     state; q_s of Eq. 34 for the quasi-static variant; zero for rigid), ratio = max over the
     stations of hypot(M_y, M_z) / M_w. With ``accumulate`` (a step, not a reset) the reward
-    terms, the peak load, the cost and a_prev are updated, and ``status`` is set: 0 running,
+    terms (tracking, effort, rate, load and, on a failure ending, failure), the peak load, the
+    cost and a_prev are updated, and ``status`` is set: 0 running,
     1 diverged (ok False), 2 wrinkling (ratio >= 1), 3 outside the envelope (|phi| >
     envelope[0], |theta| > envelope[1], airspeed outside envelope[2:4], |h - envelope[4]| >
     envelope[5]), 4 time limit (k >= max_steps, none of the others); ``done`` = status != 0.
@@ -223,6 +224,12 @@ def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd,
                 status[b] = 4
             else:
                 status[b] = 0
+            # failure endings: the rest of the episode at the worst flying-step reward
+            terms[b, 4] = 0.0
+            if status[b] == 1 or status[b] == 2 or status[b] == 3:
+                floor = weights[1] + 4.0 * weights[2] + weights[3]
+                terms[b, 4] = -weights[4] * max(0, max_steps - k[b]) * floor
+                reward[b] += terms[b, 4]
             done[b] = status[b] != 0
         ### Observation
         o = obs[b]

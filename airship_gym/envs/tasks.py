@@ -23,6 +23,11 @@ DEFAULT_REWARD_WEIGHTS = {
     "effort": 0.05,    # - mean(a^2), a the action in [-1, 1]
     "rate": 0.05,      # - mean((a - a_prev)^2)
     "load": 1.0,       # - (M_b / M_w)^2 at the most loaded station
+    # on a failure ending (wrinkling, envelope, divergence): - weight x the steps left x the
+    # worst reward of a flying step (effort + 4 rate + load weights), so that ending an
+    # episode early never pays better than flying on (without it, a negative per-step
+    # reward - the static bending alone costs ~0.18 - taught PPO to crash the airship)
+    "failure": 1.0,
 }
 
 # ranges of the domain randomisation (off by default; each factor uniform in its range)
