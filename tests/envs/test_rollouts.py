@@ -211,3 +211,28 @@ def test_vector_env_matches_single_env_with_gymnasium_checker(env_id):
 
     check_environments_match(gym.make(env_id).unwrapped, _VectorRow(env_id), num_steps=300,
                              seed=3, skip_render=True, info_comparison="skip")
+
+
+def test_reward_is_the_sum_of_its_terms_and_a_failure_costs_the_rest_of_the_episode():
+    """Full elevator wrinkles the hull within a second (README); the failure term is then
+    -(steps left) x (effort + 4 rate + load weights), so crashing never pays."""
+    env = gym.make("FlexAirshipPitch-v0")
+    env.reset(seed=3)
+    core = env.unwrapped.core
+    w = core.weights
+    floor = w["effort"] + 4 * w["rate"] + w["load"]
+    terms = ("tracking", "effort", "rate", "load", "failure")
+    for k in range(1, 100):
+        _, r, term, trunc, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
+        assert r == pytest.approx(sum(info[f"reward_{t}"] for t in terms), abs=1e-12)
+        if term:
+            break
+        assert info["reward_failure"] == 0.0
+    assert term and info["termination"] == "wrinkling"
+    assert info["reward_failure"] == pytest.approx(-(core.max_steps - k) * floor)
+    # no failure term when it is switched off
+    env = gym.make("FlexAirshipPitch-v0", reward_weights={"failure": 0.0})
+    env.reset(seed=3)
+    for _ in range(k):
+        _, r, term, _, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
+    assert term and info["reward_failure"] == 0.0
