@@ -85,13 +85,14 @@ def load_config(algo: str, env_id: str) -> dict:
 
 
 def policy_kwargs(text: str) -> dict:
-    """The zoo writes ``policy_kwargs`` as a Python expression, e.g.
-    ``"dict(net_arch=[64, 64])"``; evaluate it with only ``dict`` and ``torch.nn`` in scope
-    (no builtins), as rl-baselines3-zoo does."""
+    """The zoo writes ``policy_kwargs`` (and ``normalize``) as a Python expression, e.g.
+    ``"dict(net_arch=[64, 64])"``; evaluate it with only ``dict``, ``True``/``False`` and
+    ``torch.nn`` in scope (no builtins), as rl-baselines3-zoo does."""
     import torch.nn as nn
 
     try:
-        out = eval(text, {"__builtins__": {}}, {"dict": dict, "nn": nn})  # noqa: S307
+        out = eval(text, {"__builtins__": {}}, {"dict": dict, "nn": nn, "True": True,  # noqa: S307
+                                                "False": False})
     except Exception as exc:
         raise ValueError(f"policy_kwargs {text!r} is not a dict(...) expression: {exc}") \
             from exc
@@ -190,11 +191,15 @@ def train(args: Args, after_eval=None) -> Path:
     # the same wrapper chain as training, so EvalCallback can copy the VecNormalize statistics
     eval_env = VecMonitor(DummyVecEnv([lambda: gym.make(args.env)]))
     eval_env.seed(SUITE_SEEDS[0])
-    if cfg.get("normalize", False):
+    norm = cfg.get("normalize", False)
+    # zoo format: true, or a dict expression of VecNormalize arguments, e.g.
+    # "{'norm_obs': True, 'norm_reward': False}"
+    norm_kw = policy_kwargs(norm) if isinstance(norm, str) else {}
+    if norm:
         if resume and (run / "vecnormalize.pkl").exists():
             venv = VecNormalize.load(str(run / "vecnormalize.pkl"), venv)
         else:
-            venv = VecNormalize(venv, gamma=float(cfg.get("gamma", 0.99)))
+            venv = VecNormalize(venv, gamma=float(cfg.get("gamma", 0.99)), **norm_kw)
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
                                 gamma=float(cfg.get("gamma", 0.99)))
     hp = {k: v for k, v in cfg.items() if k not in _RUN_KEYS}

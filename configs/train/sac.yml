@@ -3,7 +3,10 @@
 # control defaults (learning rate, batch, tau, gamma), not tuned here. Changed for the CPU
 # budget of the published baselines (README): a [64, 64] network (the [256, 256] default ran
 # at ~40 gradient steps/s on one shared core, ~4x slower) and 2 gradient steps per step of
-# the 4 airships (0.5 updates per transition).
+# the 4 airships (0.5 updates per transition); observations normalised, rewards not (as the
+# zoo does for SAC: with VecNormalize's reward scaling the rare failure penalty, up to -750,
+# shrank the per-step reward ~100-fold, the automatic entropy weight took over and the
+# policy stayed near random - measured: below zero-action after 1e5 steps on Pitch).
 FlexAirship-v0: &sac_default
   n_envs: 4
   n_timesteps: 1.0e+5
@@ -17,7 +20,7 @@ FlexAirship-v0: &sac_default
   tau: 0.005
   train_freq: 1
   gradient_steps: 2
-  normalize: true
+  normalize: "{'norm_obs': True, 'norm_reward': False}"
 FlexAirshipPitch-v0: *sac_default
 FlexAirshipHeading-v0: *sac_default
 FlexAirshipSpeed-v0: *sac_default
