@@ -96,8 +96,10 @@ def _design_sim(core, model):
 class PlaneDesign:
     """One plane's discrete design: z+ = Ad z + Bd c, c = -K z (see the module docstring).
 
-    Attributes: names (design states), inputs (channels), Ad, Bd, K, Q, R, and for the
-    Kalman filter Cm (measured outputs) and L (gain), or None (state feedback)."""
+    Attributes: names (design states), inputs (channels), Ad, Bd, K, Q, R; for the Kalman
+    filter Cm (measured outputs) and L (gain), or None (state feedback); set by ``_plane``:
+    Cs (bending-sensor rows, or None), x0 (trim values of the design states: the elastic
+    coordinates' static deformation) and y0 = Cs x0 (the sensors at the trim)."""
 
     def __init__(self, names, inputs, Ad, Bd, Q, R, Cm=None, W=None, V=None):
         self.names, self.inputs = list(names), list(inputs)

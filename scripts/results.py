@@ -98,7 +98,8 @@ def _metric_keys(summaries):
 def aggregate(algo: str, runs: list[Path], evals: list[dict]) -> dict:
     """One learned row: over-seed mean and std of the per-seed suite means."""
     metas = [json.loads((r / "meta.json").read_text()) for r in runs]
-    row = {"policy": f"{algo.upper()} ({len(runs)} seeds)", "seeds": len(runs),
+    seeds = f"{len(runs)} seed" + ("s" if len(runs) != 1 else "")
+    row = {"policy": f"{algo.upper()} ({seeds})", "seeds": len(runs),
            "episodes": evals[0]["episodes"]}
     R = np.array([e["mean_return"] for e in evals])
     row["mean_return"], row["std_return"] = float(R.mean()), float(R.std())

@@ -222,12 +222,13 @@ def test_reward_is_the_sum_of_its_terms_and_a_failure_costs_the_rest_of_the_epis
     w = core.weights
     floor = w["effort"] + 4 * w["rate"] + w["load"]
     terms = ("tracking", "effort", "rate", "load", "failure")
-    for k in range(1, 100):
-        _, r, term, trunc, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
+    k, term = 0, False
+    while not term and k < 100:
+        _, r, term, _, info = env.step(np.array([1.0, 1.0], dtype=np.float32))
+        k += 1
         assert r == pytest.approx(sum(info[f"reward_{t}"] for t in terms), abs=1e-12)
-        if term:
-            break
-        assert info["reward_failure"] == 0.0
+        if not term:
+            assert info["reward_failure"] == 0.0
     assert term and info["termination"] == "wrinkling"
     assert info["reward_failure"] == pytest.approx(-(core.max_steps - k) * floor)
     # no failure term when it is switched off
