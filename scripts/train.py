@@ -66,7 +66,7 @@ class Args:
 
 
 ALGOS = ("ppo", "sac")
-_RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy")
+_RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs")
 
 
 def load_config(algo: str, env_id: str) -> dict:
@@ -187,9 +187,13 @@ def train(args: Args, after_eval=None) -> Path:
             "cpu": _cpu_model(), "threads": {"torch": 1, "numba": _numba_threads()}},
             indent=1))
     torch.set_num_threads(1)
-    venv = VecMonitor(make_sb3_vec_env(args.env, num_envs=int(cfg["n_envs"]), seed=args.seed))
+    # zoo format: env_kwargs, a dict (or its expression), for gym.make of both envs
+    env_kw = cfg.get("env_kwargs") or {}
+    env_kw = policy_kwargs(env_kw) if isinstance(env_kw, str) else dict(env_kw)
+    venv = VecMonitor(make_sb3_vec_env(args.env, num_envs=int(cfg["n_envs"]), seed=args.seed,
+                                       **env_kw))
     # the same wrapper chain as training, so EvalCallback can copy the VecNormalize statistics
-    eval_env = VecMonitor(DummyVecEnv([lambda: gym.make(args.env)]))
+    eval_env = VecMonitor(DummyVecEnv([lambda: gym.make(args.env, **env_kw)]))
     eval_env.seed(SUITE_SEEDS[0])
     norm = cfg.get("normalize", False)
     # zoo format: true, or a dict expression of VecNormalize arguments, e.g.

@@ -53,9 +53,14 @@ def test_ppo_trains_resumes_and_evaluates(tmp_path):
 
 def test_sac_trains(tmp_path):
     run = _train("--algo", "sac", "--env", "FlexAirshipSpeed-v0", "--timesteps", "1000",
-                 "--n_envs", "2", "--set", "learning_starts=200,buffer_size=5000",
-                 "--eval_freq", "100000", "--checkpoint_freq", "100000",
+                 "--n_envs", "2", "--set", "learning_starts=200,buffer_size=5000,"
+                 "env_kwargs=dict(episode_seconds=20.0)",
+                 "--eval_freq", "500", "--eval_episodes", "1", "--checkpoint_freq", "100000",
                  "--out", str(tmp_path / "sac"))
     cfg = json.loads((run / "config.json").read_text())
     assert cfg["hyperparameters"]["learning_starts"] == 200
+    # env_kwargs reach the envs: 20 s episodes (200 steps) in the evaluation after 500 steps
+    assert json.loads((run / "meta.json").read_text())["timesteps"] >= 1000
+    ev = np.load(run / "eval" / "evaluations.npz")
+    assert ev["ep_lengths"].size >= 1 and ev["ep_lengths"].max() == 200
     assert (run / "model.zip").exists()
