@@ -99,7 +99,8 @@ class PlaneDesign:
     Attributes: names (design states), inputs (channels), Ad, Bd, K, Q, R; for the Kalman
     filter Cm (measured outputs) and L (gain), or None (state feedback); set by ``_plane``:
     Cs (bending-sensor rows, or None), x0 (trim values of the design states: the elastic
-    coordinates' static deformation) and y0 = Cs x0 (the sensors at the trim)."""
+    coordinates' static deformation), y0 = Cs x0 (the sensors at the trim) and non_el (indices
+    of the measured, non-elastic design states)."""
 
     def __init__(self, names, inputs, Ad, Bd, Q, R, Cm=None, W=None, V=None):
         self.names, self.inputs = list(names), list(inputs)
@@ -228,8 +229,8 @@ def _plane(sub, chans, dev, core, flex, T, tracked, theta0, u0, w0, tr):
         Q += Cs.T @ Cs / LOAD_DEVIATION ** 2
     # measurements (flexible design): every non-elastic design state, and the sensors
     Cm = W = V = None
+    non_el = [j for j, s in enumerate(names) if not _is_elastic(s)]
     if elastic:
-        non_el = [j for j, s in enumerate(names) if not _is_elastic(s)]
         Cm = np.vstack([np.eye(nz)[non_el], Cs])
         # [E] noise levels of the filter: measurements nearly exact (the env adds no noise;
         # 1e-4 of the wrinkling moment, 1e-4 in the other units), process noise mostly on
@@ -241,6 +242,7 @@ def _plane(sub, chans, dev, core, flex, T, tracked, theta0, u0, w0, tr):
                 W[j, j] = 1e-2
     d = PlaneDesign(names, chans, Ad, Bd, Q, R, Cm, W, V)
     d.Cs = Cs
+    d.non_el = non_el
     # trim values of the design states (the deviations are taken from these)
     x0 = np.zeros(nz)
     if elastic:
@@ -297,7 +299,6 @@ class LQRPolicy:
         self.trim_u = self.d["trim"].u
         self.ints = {"int_ev": 0.0, "int_h": 0.0}
         self.xhat = {p: None for p in ("longitudinal", "lateral")}
-        self.c_prev = {}
         self._first = False
 
     def _measured(self, obs, pd, plane):
@@ -337,12 +338,11 @@ class LQRPolicy:
                 ys = obs[O_ELASTIC:O_ELASTIC + 2 * self.ns]
                 # the bending observation: vertical-plane sensors first, then lateral
                 ys = ys[:self.ns] if plane == "longitudinal" else ys[self.ns:]
-                non_el = [j for j, n in enumerate(pd.names) if not _is_elastic(n)]
-                y = np.concatenate([z[non_el], ys - pd.y0])
+                y = np.concatenate([z[pd.non_el], ys - pd.y0])
                 xh = self.xhat[plane]
                 if xh is None:           # the episode starts at the trim
                     xh = np.zeros(len(pd.names))
-                    xh[non_el] = z[non_el]
+                    xh[pd.non_el] = z[pd.non_el]
                 xh = xh + pd.L @ (y - pd.Cm @ xh)
                 z = xh
             c = -pd.K @ z
