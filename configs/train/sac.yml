@@ -7,6 +7,11 @@
 # zoo does for SAC: with VecNormalize's reward scaling the rare failure penalty, up to -750,
 # shrank the per-step reward ~100-fold, the automatic entropy weight took over and the
 # policy stayed near random - measured: below zero-action after 1e5 steps on Pitch).
+# Training-only reward shaping: the failure term at 0.2 of the environment's weight (the rest
+# of the episode at -0.25 per step instead of -1.25). With the default 1.0, SAC stayed at
+# zero-action on Pitch and Full over 3 seeds (README); one seed at 0.2 reached 220 on the
+# Pitch suite. A crash still costs more than flying on for any policy losing less than 0.25
+# per step. Evaluation (evaluate.py, results.py) always scores the default reward.
 FlexAirship-v0: &sac_default
   n_envs: 4
   n_timesteps: 1.0e+5
@@ -21,6 +26,9 @@ FlexAirship-v0: &sac_default
   train_freq: 1
   gradient_steps: 2
   normalize: "{'norm_obs': True, 'norm_reward': False}"
+  env_kwargs:
+    reward_weights:
+      failure: 0.2
 FlexAirshipPitch-v0: *sac_default
 FlexAirshipHeading-v0: *sac_default
 FlexAirshipSpeed-v0: *sac_default
