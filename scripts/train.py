@@ -66,6 +66,7 @@ class Args:
 
 
 ALGOS = ("ppo", "sac")
+OFF_POLICY = ("sac",)   # algorithms with a replay buffer (saved with the checkpoints)
 _RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs")
 
 
@@ -145,7 +146,7 @@ def train(args: Args, after_eval=None) -> Path:
     import stable_baselines3 as sb3
     import torch
     from evaluate import SUITE_SEEDS
-    from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
 
     import airship_gym  # noqa: F401
@@ -200,8 +201,9 @@ def train(args: Args, after_eval=None) -> Path:
     # "{'norm_obs': True, 'norm_reward': False}"
     norm_kw = policy_kwargs(norm) if isinstance(norm, str) else {}
     if norm:
-        if resume and (run / "vecnormalize.pkl").exists():
-            venv = VecNormalize.load(str(run / "vecnormalize.pkl"), venv)
+        saved = _resume_stats(run) if resume else None
+        if saved:
+            venv = VecNormalize.load(str(saved), venv)
         else:
             venv = VecNormalize(venv, gamma=float(cfg.get("gamma", 0.99)), **norm_kw)
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
@@ -210,11 +212,16 @@ def train(args: Args, after_eval=None) -> Path:
     if isinstance(hp.get("policy_kwargs"), str):
         hp["policy_kwargs"] = policy_kwargs(hp["policy_kwargs"])
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC}[args.algo]
-    ckpts = sorted((run / "checkpoints").glob("*.zip"), key=lambda p: p.stat().st_mtime) \
-        if resume else []
+    ckpts = sorted((run / "checkpoints").glob("model_*_steps.zip"),
+                   key=lambda p: int(p.stem.split("_")[1])) if resume else []
     if ckpts:
         model = cls.load(ckpts[-1], env=venv, device="cpu")
         done = model.num_timesteps
+        # an off-policy learner continues from its replay buffer at that checkpoint (without
+        # it, SAC would restart its updates on a nearly empty buffer)
+        buf = run / "checkpoints" / f"model_replay_buffer_{done}_steps.pkl"
+        if hasattr(model, "replay_buffer") and buf.exists():
+            model.load_replay_buffer(buf)
     else:
         model = cls(cfg.get("policy", "MlpPolicy"), venv, seed=args.seed, device="cpu",
                     tensorboard_log=str(run / "tb"), verbose=0, **hp)
@@ -222,8 +229,9 @@ def train(args: Args, after_eval=None) -> Path:
 
     n = max(1, int(cfg["n_envs"]))
     callbacks = [
-        CheckpointCallback(max(1, args.checkpoint_freq // n), str(run / "checkpoints"),
-                           name_prefix="model", save_vecnormalize=True),
+        _Checkpoint(max(1, args.checkpoint_freq // n), str(run / "checkpoints"),
+                    name_prefix="model", save_vecnormalize=True,
+                    save_replay_buffer=args.algo in OFF_POLICY),
         EvalCallback(eval_env, n_eval_episodes=args.eval_episodes,
                      eval_freq=max(1, args.eval_freq // n), log_path=str(run / "eval"),
                      best_model_save_path=str(run / "eval"), deterministic=True,
@@ -242,6 +250,35 @@ def train(args: Args, after_eval=None) -> Path:
     meta["timesteps"] = int(model.num_timesteps)
     (run / "meta.json").write_text(json.dumps(meta, indent=1))
     return run
+
+
+def _resume_stats(run: Path) -> Path | None:
+    """The VecNormalize statistics to resume with: those of the latest checkpoint (they match
+    its model, also when the run was interrupted before writing ``vecnormalize.pkl``), else
+    the final ones."""
+    saved = sorted((run / "checkpoints").glob("model_vecnormalize_*_steps.pkl"),
+                   key=lambda p: int(p.stem.split("_")[2]))
+    if saved:
+        return saved[-1]
+    return run / "vecnormalize.pkl" if (run / "vecnormalize.pkl").exists() else None
+
+
+def _Checkpoint(*args, **kwargs):
+    """SB3's CheckpointCallback keeping only the latest replay buffer (one buffer of 1e5
+    transitions is ~20 MB; the older ones are never resumed from)."""
+    from stable_baselines3.common.callbacks import CheckpointCallback
+
+    class Checkpoint(CheckpointCallback):
+        def _on_step(self) -> bool:
+            out = super()._on_step()
+            if self.save_replay_buffer and self.n_calls % self.save_freq == 0:
+                bufs = sorted(Path(self.save_path).glob(f"{self.name_prefix}_replay_buffer_*.pkl"),
+                              key=lambda p: int(p.stem.split("_")[3]))
+                for old in bufs[:-1]:
+                    old.unlink()
+            return out
+
+    return Checkpoint(*args, **kwargs)
 
 
 def _AfterEval(fn):
