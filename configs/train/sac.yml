@@ -12,7 +12,7 @@
 # zero-action on Pitch and Full over 3 seeds (README); one seed at 0.2 reached 220 on the
 # Pitch suite. A crash still costs more than flying on for any policy losing less than 0.25
 # per step. Evaluation (evaluate.py, results.py) always scores the default reward.
-FlexAirship-v0: &sac_default
+FlexAirshipPitch-v0: &sac_default
   n_envs: 4
   n_timesteps: 1.0e+5
   policy: MlpPolicy
@@ -29,7 +29,12 @@ FlexAirship-v0: &sac_default
   env_kwargs:
     reward_weights:
       failure: 0.2
-FlexAirshipPitch-v0: *sac_default
+# the full task (four actuators, three commands) needs more steps: at 1e5, 3 seeds scored
+# -95 to -108 in their last evaluations (below zero-action); at 3e5 seed 0 passes zero-action
+# by ~1.4e5 steps (README)
+FlexAirship-v0:
+  <<: *sac_default
+  n_timesteps: 3.0e+5
 FlexAirshipHeading-v0: *sac_default
 FlexAirshipSpeed-v0: *sac_default
 FlexAirshipGust-v0: *sac_default
