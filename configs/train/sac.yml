@@ -30,8 +30,8 @@ FlexAirshipPitch-v0: &sac_default
     reward_weights:
       failure: 0.2
 # the full task (four actuators, three commands) needs more steps: at 1e5, 3 seeds scored
-# -95 to -108 in their last evaluations (below zero-action); at 3e5 seed 0 passes zero-action
-# by ~1.4e5 steps (README)
+# -95 to -108 in their last evaluations (below zero-action); at 3e5 the 3 seeds score 177 +- 55
+# on the suite against zero-action's -68 (README)
 FlexAirship-v0:
   <<: *sac_default
   n_timesteps: 3.0e+5
