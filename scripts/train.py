@@ -12,8 +12,9 @@ reloaded for evaluation), an ``EvalCallback`` on a separate evaluation env (seed
 Every run folder (``runs/<env>/<algo>_s<seed>_<time>/`` or ``--out``) holds: ``config.json``
 (the resolved hyperparameters and arguments), ``airship.toml`` (the airship file used),
 ``meta.json`` (git hash, seed, command line, versions), ``model.zip``, ``vecnormalize.pkl``,
-``checkpoints/``, ``eval/`` and ``tb/``. ``--resume DIR`` continues a run from its latest
-checkpoint.
+``checkpoints/`` (with the VecNormalize statistics of each, and SAC's latest replay buffer),
+``eval/`` and ``tb/``. ``--resume DIR`` continues a run from its latest checkpoint, with that
+checkpoint's statistics and replay buffer.
 """
 
 from __future__ import annotations
