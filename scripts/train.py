@@ -197,13 +197,21 @@ def train(args: Args, after_eval=None) -> Path:
     # the same wrapper chain as training, so EvalCallback can copy the VecNormalize statistics
     eval_env = VecMonitor(DummyVecEnv([lambda: gym.make(args.env, **env_kw)]))
     eval_env.seed(SUITE_SEEDS[0])
+    # the latest checkpoint (its step count names its model, statistics and replay buffer)
+    ck = run / "checkpoints"
+    last = max((_steps(p) for p in ck.glob("model_*_steps.zip")), default=None) \
+        if resume else None
     norm = cfg.get("normalize", False)
     # zoo format: true, or a dict expression of VecNormalize arguments, e.g.
     # "{'norm_obs': True, 'norm_reward': False}"
     norm_kw = policy_kwargs(norm) if isinstance(norm, str) else {}
     if norm:
-        saved = _resume_stats(run) if resume else None
-        if saved:
+        # resume with the checkpoint's statistics (they match its model, also when the run
+        # was interrupted before writing vecnormalize.pkl), else the final ones
+        saved = ck / f"model_vecnormalize_{last}_steps.pkl"
+        if resume and not saved.exists():
+            saved = run / "vecnormalize.pkl"
+        if resume and saved.exists():
             venv = VecNormalize.load(str(saved), venv)
         else:
             venv = VecNormalize(venv, gamma=float(cfg.get("gamma", 0.99)), **norm_kw)
@@ -213,15 +221,13 @@ def train(args: Args, after_eval=None) -> Path:
     if isinstance(hp.get("policy_kwargs"), str):
         hp["policy_kwargs"] = policy_kwargs(hp["policy_kwargs"])
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC}[args.algo]
-    ckpts = sorted((run / "checkpoints").glob("model_*_steps.zip"),
-                   key=lambda p: int(p.stem.split("_")[1])) if resume else []
-    if ckpts:
-        model = cls.load(ckpts[-1], env=venv, device="cpu")
+    if last is not None:
+        model = cls.load(ck / f"model_{last}_steps.zip", env=venv, device="cpu")
         done = model.num_timesteps
         # an off-policy learner continues from its replay buffer at that checkpoint (without
         # it, SAC would restart its updates on a nearly empty buffer)
-        buf = run / "checkpoints" / f"model_replay_buffer_{done}_steps.pkl"
-        if hasattr(model, "replay_buffer") and buf.exists():
+        buf = ck / f"model_replay_buffer_{last}_steps.pkl"
+        if args.algo in OFF_POLICY and buf.exists():
             model.load_replay_buffer(buf)
     else:
         model = cls(cfg.get("policy", "MlpPolicy"), venv, seed=args.seed, device="cpu",
@@ -241,7 +247,7 @@ def train(args: Args, after_eval=None) -> Path:
     remaining = max(0, int(cfg["n_timesteps"]) - done)
     t0 = time.perf_counter()
     model.learn(remaining, callback=callbacks, progress_bar=args.progress,
-                reset_num_timesteps=not ckpts)
+                reset_num_timesteps=last is None)
     model.save(run / "model.zip")
     if isinstance(venv, VecNormalize):
         venv.save(str(run / "vecnormalize.pkl"))
@@ -253,15 +259,9 @@ def train(args: Args, after_eval=None) -> Path:
     return run
 
 
-def _resume_stats(run: Path) -> Path | None:
-    """The VecNormalize statistics to resume with: those of the latest checkpoint (they match
-    its model, also when the run was interrupted before writing ``vecnormalize.pkl``), else
-    the final ones."""
-    saved = sorted((run / "checkpoints").glob("model_vecnormalize_*_steps.pkl"),
-                   key=lambda p: int(p.stem.split("_")[2]))
-    if saved:
-        return saved[-1]
-    return run / "vecnormalize.pkl" if (run / "vecnormalize.pkl").exists() else None
+def _steps(path: Path) -> int:
+    """The step count in a checkpoint file name, ``model[_<kind>]_<steps>_steps.<ext>``."""
+    return int(path.stem.rsplit("_", 2)[1])
 
 
 def _Checkpoint(*args, **kwargs):
@@ -274,7 +274,7 @@ def _Checkpoint(*args, **kwargs):
             out = super()._on_step()
             if self.save_replay_buffer and self.n_calls % self.save_freq == 0:
                 bufs = sorted(Path(self.save_path).glob(f"{self.name_prefix}_replay_buffer_*.pkl"),
-                              key=lambda p: int(p.stem.split("_")[3]))
+                              key=_steps)
                 for old in bufs[:-1]:
                     old.unlink()
             return out

@@ -9,8 +9,8 @@
 # policy stayed near random - measured: below zero-action after 1e5 steps on Pitch).
 # Training-only reward shaping: the failure term at 0.2 of the environment's weight (the rest
 # of the episode at -0.25 per step instead of -1.25). With the default 1.0, SAC stayed at
-# zero-action on Pitch and Full over 3 seeds (README); one seed at 0.2 reached 220 on the
-# Pitch suite. A crash still costs more than flying on for any policy losing less than 0.25
+# zero-action on Pitch and Full over 3 seeds (README); at 0.2 the 3 Pitch seeds score
+# 239 +- 21 on the suite (zero-action: -75). A crash still costs more than flying on for any policy losing less than 0.25
 # per step. Evaluation (evaluate.py, results.py) always scores the default reward.
 FlexAirshipPitch-v0: &sac_default
   n_envs: 4
