@@ -10,7 +10,7 @@ allocate nothing and give the same floating-point operations, in the same order,
 
 from __future__ import annotations
 
-from numba import njit
+from airship_gym._jit import njit
 
 __all__ = ["rk4_step", "rk4_combine", "rk4_stage", "rk4_accumulate", "rk4_finish"]
 

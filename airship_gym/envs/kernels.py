@@ -17,8 +17,9 @@ The formulas are the ones documented in :mod:`airship_gym.envs.core`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from airship_gym._jit import njit
 from airship_gym.model.dynamics import term_forces
 from airship_gym.model.kinematics import dcm_body_to_ned
 from airship_gym.sim import _substeps

@@ -50,8 +50,8 @@ velocity (NED) at the points listed in :mod:`constants`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from airship_gym._jit import njit
 from airship_gym.model.forces.axial_drag import axial_drag
 from airship_gym.model.forces.controls import controls
 from airship_gym.model.forces.fins import fin_incidence_into, fins, hull_due_to_fins

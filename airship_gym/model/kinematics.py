@@ -6,7 +6,8 @@ fins.fin_incidence), to avoid temporaries in the hot loops."""
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from airship_gym._jit import njit
 
 __all__ = ["dcm_body_to_ned", "dcm_into", "add_wrench"]
 

@@ -6,8 +6,7 @@ Every term of :mod:`airship_gym.model.forces` adds its body-frame [F, M, Q] (6 +
 
 from __future__ import annotations
 
-from numba import njit
-
+from airship_gym._jit import njit
 from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import GRAV, MASS, N_MODES, O_I_AS, O_P, O_S0, RHO, VOL
 

@@ -8,8 +8,8 @@ M_ss (2N, 2N); the others are transposes (M_sr = M_rs^T, M_sq = M_qs^T) and are 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from airship_gym._jit import njit
 from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import N_MODES, O_M_QQ, O_M_QS, O_M_RQ, O_M_RR, O_M_RS, O_M_SS
 

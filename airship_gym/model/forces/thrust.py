@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from airship_gym._jit import njit
 from airship_gym.model.kinematics import add_wrench
 from airship_gym.model.packed import N_MODES, N_T, O_PSIT, O_RT
 
