@@ -27,29 +27,45 @@ and the mesh with half the rings and panels per ring, ``A = 2 A_h - A_2h``, whic
 spheroid's matrices to within about 0.5 % of the analytic solution.
 
 ### Cache
-A solve takes seconds, so results are cached on disk (``$AIRSHIP_GYM_CACHE`` or
-``~/.cache/airship_gym``), keyed by a hash of everything the solution depends on: hull profile,
-air density, mode-shape coefficients, mesh resolution and the capytaine version.
+A solve takes seconds, so results are cached on disk, one ``added_mass_<key>.npz`` per solution
+in the ``added_mass/`` folder of the cache root (``airship_gym._cache``: ``$AIRSHIP_GYM_CACHE``,
+else ``$XDG_CACHE_HOME/airship_gym`` or ``~/.cache/airship_gym``, else a private temporary
+folder). The key is a hash of everything the solution depends on: hull profile, air density,
+mode-shape coefficients, mesh resolution, the capytaine version and the file format. Each file
+also stores its key and a sha256 ``checksum`` over the key and every array's name, dtype, shape
+and bytes. Reading creates nothing; an entry that cannot be read, lacks an array, has the wrong
+shapes for the model's modes, holds non-finite values or fails its checksum is a miss: a
+:class:`~airship_gym._cache.CacheWarning` names the file, the matrices are solved again and the
+file is replaced atomically (a unique temporary file in the same folder, then ``os.replace``).
+When no cache folder can be written the solution is returned uncached, with a warning.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
 import os
+import tempfile
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from airship_gym._cache import CacheWarning, existing, import_capytaine, writable_dir
 from airship_gym.model.geometry import Geometry, lamb_k_factors
 from airship_gym.model.structure import BeamModes, shape_directions
 
 __all__ = ["AddedMass", "added_mass", "spheroid_added_mass", "hull_mesh_rings", "strip_theory_qq",
-           "lamb_rigid_added_mass", "cache_dir"]
+           "lamb_rigid_added_mass"]
 
 DEFAULT_MESH = (80, 48)  # (rings, panels per ring); see scripts/convergence.py
+_CACHE_SUB = "added_mass"       # sub-folder of the cache root (airship_gym._cache)
+_FORMAT = 2                     # cache file format, part of the key (2: key + checksum stored)
+_BLOCKS = ("M_rr", "M_rq", "M_qq", "M_rs", "M_qs", "M_ss")
+_FIELDS = (*_BLOCKS, "n_panels")
 
 
 @dataclass(frozen=True)
@@ -105,12 +121,6 @@ class AddedMass:
         return M
 
 
-def cache_dir() -> Path:
-    d = Path(os.environ.get("AIRSHIP_GYM_CACHE", Path.home() / ".cache" / "airship_gym"))
-    d.mkdir(parents=True, exist_ok=True)
-    return d
-
-
 def hull_mesh_rings(geom: Geometry, n_rings: int, n_theta: int):
     """Vertices (n_v, 3) and quad faces (n_f, 4) of the hull, outward normals, body frame."""
     L = geom.ship.hull.length
@@ -138,7 +148,7 @@ def _cache_key(geom: Geometry, modes: BeamModes, mesh: tuple[int, int], version:
     payload = json.dumps({
         "hull": [h.profile, h.length, h.max_radius, h.max_radius_station, h.tail_exponent],
         "rho": geom.ship.environment.air_density, "mesh": list(mesh), "capytaine": version,
-        "n_modes": modes.n_modes, "schema": 1,
+        "n_modes": modes.n_modes, "schema": _FORMAT,
     }, sort_keys=True).encode()
     hsh = hashlib.sha256(payload)
     hsh.update(np.ascontiguousarray(np.round(modes.nodes, 12)).tobytes())
@@ -154,16 +164,15 @@ def added_mass(geom: Geometry, modes: BeamModes, mesh: tuple[int, int] = DEFAULT
         mesh: (rings, panels per ring) of the fine mesh; both must be even with ``richardson``.
         richardson: extrapolate from ``mesh`` and the mesh with half the resolution.
     """
-    import capytaine as cpt
+    cpt = import_capytaine()
 
     if richardson and (mesh[0] % 2 or mesh[1] % 2):
         raise ValueError(f"mesh {mesh} must have even entries for Richardson extrapolation")
     key = _cache_key(geom, modes, (*mesh, int(richardson)), cpt.__version__)
-    path = cache_dir() / f"added_mass_{key}.npz"
-    if use_cache and path.exists():
-        with np.load(path) as z:
-            return AddedMass(**{k: z[k] for k in ("M_rr", "M_rq", "M_qq", "M_rs", "M_qs",
-                                                  "M_ss")}, n_panels=int(z["n_panels"]))
+    if use_cache:
+        hit = _load(key, modes.n_modes)
+        if hit is not None:
+            return hit
     A, n_panels = _solve(geom, modes, mesh)
     if richardson:
         A2, _ = _solve(geom, modes, (mesh[0] // 2, mesh[1] // 2))
@@ -173,15 +182,141 @@ def added_mass(geom: Geometry, modes: BeamModes, mesh: tuple[int, int] = DEFAULT
     am = AddedMass(M_rr=A[r, r], M_rq=A[r, q], M_qq=A[q, q], M_rs=A[r, s], M_qs=A[q, s],
                    M_ss=A[s, s], n_panels=n_panels)
     if use_cache:
-        tmp = path.with_suffix(".tmp.npz")
-        np.savez(tmp, M_rr=am.M_rr, M_rq=am.M_rq, M_qq=am.M_qq, M_rs=am.M_rs, M_qs=am.M_qs,
-                 M_ss=am.M_ss, n_panels=n_panels)
-        os.replace(tmp, path)
+        _store(key, am)
     return am
 
 
+# ---- the disk cache (module docstring, "Cache") ----------------------------------------------
+
+class _BadEntry(ValueError):
+    """A cache file that was read but is not a valid entry for this key."""
+
+
+def _file_name(key: str) -> str:
+    return f"added_mass_{key}.npz"
+
+
+def _arrays(am: AddedMass) -> dict[str, np.ndarray]:
+    out = {k: np.ascontiguousarray(getattr(am, k), dtype=np.float64) for k in _BLOCKS}
+    out["n_panels"] = np.asarray(am.n_panels, dtype=np.int64)
+    return out
+
+
+def _checksum(key: str, arrays: dict[str, np.ndarray]) -> str:
+    """sha256 over the key and, in the fixed order of ``_FIELDS``, each array's name, dtype,
+    shape and bytes: a file copied to another key's name, or with any number altered, fails."""
+    h = hashlib.sha256(f"airship_gym added mass v{_FORMAT}\0{key}\0".encode())
+    for k in _FIELDS:
+        a = np.ascontiguousarray(arrays[k])
+        h.update(f"{k}\0{a.dtype.str}\0{a.shape}\0".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _expected_shapes(n_modes: int) -> dict[str, tuple[int, ...]]:
+    N2 = 2 * n_modes
+    return {"M_rr": (6, 6), "M_rq": (6, N2), "M_qq": (N2, N2), "M_rs": (6, N2),
+            "M_qs": (N2, N2), "M_ss": (N2, N2), "n_panels": ()}
+
+
+def _read(path: Path, key: str, n_modes: int) -> AddedMass:
+    """The entry stored in ``path``; raises (``_BadEntry`` or whatever np.load raises) if it is
+    not a complete, finite, checksummed entry for ``key`` with ``n_modes`` modes."""
+    z = np.load(path, allow_pickle=False)
+    if not isinstance(z, np.lib.npyio.NpzFile):
+        raise _BadEntry("not an .npz archive")
+    with z:
+        missing = [k for k in (*_FIELDS, "key", "checksum") if k not in z.files]
+        if missing:
+            raise _BadEntry(f"missing {', '.join(missing)}")
+        arrays = {k: z[k] for k in _FIELDS}
+        stored_key, stored_sum = z["key"], z["checksum"]
+    for k, shape in _expected_shapes(n_modes).items():
+        a = arrays[k]
+        if a.shape != shape:
+            raise _BadEntry(f"{k} has shape {a.shape}, expected {shape}")
+        if a.dtype.kind != ("i" if k == "n_panels" else "f"):
+            raise _BadEntry(f"{k} has dtype {a.dtype}")
+    for name, a in (("key", stored_key), ("checksum", stored_sum)):
+        if a.shape != () or a.dtype.kind != "U":
+            raise _BadEntry(f"{name} is not a string")
+    if str(stored_key) != key:
+        raise _BadEntry(f"stored key {str(stored_key)[:40]!r} is not {key!r}")
+    if str(stored_sum) != _checksum(key, arrays):
+        raise _BadEntry("checksum mismatch")
+    if not all(np.isfinite(arrays[k]).all() for k in _BLOCKS) or arrays["n_panels"] < 0:
+        raise _BadEntry("non-finite values")
+    return AddedMass(**{k: arrays[k] for k in _BLOCKS}, n_panels=int(arrays["n_panels"]))
+
+
+def _load(key: str, n_modes: int) -> AddedMass | None:
+    """The cached entry for ``key`` from the first cache folder that holds a valid one, else
+    None. Creates nothing; every unreadable or invalid file met is named in a CacheWarning."""
+    for d in existing(_CACHE_SUB):
+        path = d / _file_name(key)
+        try:
+            if not path.is_file():
+                continue
+            return _read(path, key, n_modes)
+        except FileNotFoundError:               # removed since the check: a plain miss
+            continue
+        except Exception as e:                  # any failure to read is a miss
+            reason = e if isinstance(e, _BadEntry) else f"{type(e).__name__}: {e}"
+            warnings.warn(f"airship_gym: added-mass cache file {path} is unusable ({reason}); "
+                          "solving again and replacing it", CacheWarning, stacklevel=3)
+    return None
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _umask()      # read once: the cache files get the mode a plain open() would give
+
+
+def _store(key: str, am: AddedMass) -> Path | None:
+    """Write the entry for ``key`` to the writable cache folder (:func:`_write_atomic`).
+    Returns the path, or None (after a warning) if it was not written."""
+    arrays = _arrays(am)
+    if not all(np.isfinite(arrays[k]).all() for k in _BLOCKS):
+        warnings.warn("airship_gym: the added-mass solution has non-finite values; not caching "
+                      "it", CacheWarning, stacklevel=3)
+        return None
+    d = writable_dir(_CACHE_SUB)                # warns itself when it returns None
+    if d is None:
+        return None
+    path = d / _file_name(key)
+    try:
+        _write_atomic(path, key, arrays)
+    except OSError as e:
+        warnings.warn(f"airship_gym: could not write the added-mass cache file {path} ({e}); "
+                      "the solution is not cached", CacheWarning, stacklevel=3)
+        return None
+    return path
+
+
+def _write_atomic(path: Path, key: str, arrays: dict[str, np.ndarray]) -> None:
+    """A unique temporary file in ``path``'s folder, then ``os.replace``: readers and concurrent
+    writers only ever see whole files. The temporary file is removed if anything fails."""
+    path.parent.mkdir(parents=True, exist_ok=True)    # removed since writable_dir() made it
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **arrays, key=np.array(key), checksum=np.array(_checksum(key, arrays)))
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o666 & ~_UMASK)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
 def _solve(geom: Geometry, modes: BeamModes | None, mesh: tuple[int, int]):
-    import capytaine as cpt
+    cpt = import_capytaine()
 
     cpt.set_logging(logging.WARNING)
     V, F = hull_mesh_rings(geom, *mesh)

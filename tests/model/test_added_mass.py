@@ -119,12 +119,12 @@ def test_cache_round_trip(ell, tmp_path, monkeypatch):
     monkeypatch.setenv("AIRSHIP_GYM_CACHE", str(tmp_path))
     g, m = ell
     a = am.added_mass(g, m, mesh=(16, 12))
-    files = list(tmp_path.glob("added_mass_*.npz"))
+    files = list((tmp_path / "added_mass").glob("added_mass_*.npz"))
     assert len(files) == 1
     b = am.added_mass(g, m, mesh=(16, 12))
     for k in BLOCKS:
         np.testing.assert_array_equal(getattr(a, k), getattr(b, k))
     am.added_mass(g, m, mesh=(16, 8))                      # another key, another file
-    assert len(list(tmp_path.glob("added_mass_*.npz"))) == 2
+    assert len(list((tmp_path / "added_mass").glob("added_mass_*.npz"))) == 2
     with pytest.raises(ValueError, match="must have even entries"):
         am.added_mass(g, m, mesh=(15, 12))
