@@ -7,11 +7,7 @@ It pulls in no torch or stable-baselines3 code.
 
 from gymnasium.envs.registration import register, registry
 
-from airship_gym import _numba_cache
-
 __version__ = "0.1.0"
-
-_numba_cache.check()     # stale compiled code must never run (see _numba_cache)
 
 _TASK_IDS = {"FlexAirship-v0": ("FlexAirshipEnv", "full"),
              "FlexAirshipPitch-v0": ("FlexAirshipPitchEnv", "pitch"),
@@ -20,10 +16,14 @@ _TASK_IDS = {"FlexAirship-v0": ("FlexAirshipEnv", "full"),
              "FlexAirshipGust-v0": ("FlexAirshipGustEnv", "gust")}
 EPISODE_STEPS = 600      # 60 s at the default 10 Hz (the environments' episode_seconds)
 
+# No TimeLimit is registered: the environments keep their own time limit (episode_seconds,
+# default EPISODE_STEPS steps; their last step carries the episode metrics) and report it as
+# spec.max_episode_steps. gymnasium.make's max_episode_steps (a TimeLimit) is taken on at
+# reset, make_vec's is a vector-env argument (envs/config.py: one rule for both).
 for _id, (_cls, _task) in _TASK_IDS.items():
     if _id not in registry:
         register(id=_id, entry_point=f"airship_gym.envs.flex_airship:{_cls}",
                  vector_entry_point=f"airship_gym.envs.vector:{_task}_vector",
-                 max_episode_steps=EPISODE_STEPS)
+                 max_episode_steps=None)
 
 __all__ = ["__version__"]

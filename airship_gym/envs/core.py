@@ -32,6 +32,7 @@ import numpy as np
 
 from airship_gym.analysis.trim import TrimError, trim_level
 from airship_gym.envs import kernels
+from airship_gym.envs.config import ELASTIC_OBS, MAX_HISTORY_BYTES, EnvConfig, episode_steps
 from airship_gym.envs.tasks import (
     CHANNELS,
     DEFAULT_REWARD_WEIGHTS,
@@ -63,7 +64,6 @@ __all__ = ["AirshipCore", "ELASTIC_OBS", "START_ALTITUDE", "START_SPEEDS", "STAT
 # kernels.measure's status codes: what ended the episode (0: it goes on)
 STATUS = ("", "diverged", "wrinkling", "envelope", "time_limit")
 
-ELASTIC_OBS = ("bending", "modal", "none")
 START_ALTITUDE = 300.0                           # m (about 1000 ft)
 # m/s, trim speeds 18-28 m/s [E]: cruise speeds of the type, below the paper's 30 m/s cases
 # (the stand-in fin and thrust data are least certain at the extremes)
@@ -138,49 +138,46 @@ class AirshipCore:
     """B airships of one task (see :mod:`airship_gym.envs.flex_airship` for the meaning of
     every argument)."""
 
-    def __init__(self, num: int, task: str = "full", *, variant: str = "flexible",
-                 ship: str = "skyship500", n_modes: int = 2, control_rate: float = 10.0,
-                 dt: float = 0.01, episode_seconds: float = 60.0, reward_weights=None,
-                 elastic_obs: str = "bending", n_sensors: int = 4, load_limit: float = 0.7,
-                 wind_ned=(0.0, 0.0, 0.0), turbulence_w20: float | None = None,
-                 gust: bool | None = None, domain_randomisation=False):
+    def __init__(self, num: int, task: str = "full", config: EnvConfig | None = None,
+                 **kwargs):
+        """``config``, or the environment kwargs it is made of (validated by
+        :meth:`EnvConfig.from_kwargs`)."""
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; known: {sorted(TASKS)}")
-        if elastic_obs not in ELASTIC_OBS:
-            raise ValueError(f"elastic_obs must be one of {ELASTIC_OBS}, got {elastic_obs!r}")
-        if not (np.isfinite(control_rate) and control_rate > 0):
-            raise ValueError(f"control_rate must be > 0 Hz, got {control_rate!r}")
-        if not (np.isfinite(episode_seconds) and episode_seconds > 0):
-            raise ValueError(f"episode_seconds must be > 0, got {episode_seconds!r}")
-        if not 0.0 < load_limit <= 1.0:
-            raise ValueError(f"load_limit must be in (0, 1], got {load_limit!r}")
-        if int(n_sensors) < 1:
-            raise ValueError(f"n_sensors must be >= 1, got {n_sensors!r}")
+        cfg = config if config is not None else EnvConfig.from_kwargs(**kwargs)
+        if config is not None and kwargs:
+            raise TypeError("give either config or environment kwargs, not both")
+        self.config = cfg
         self.task = TASKS[task]
         self.num = int(num)
-        self.airship, c0, self.loads, self.drawing = _model(ship, variant, int(n_modes))
+        self.max_steps = cfg.steps
+        if self.num * (self.max_steps + 1) * 24 > MAX_HISTORY_BYTES:
+            raise ValueError(f"{self.num} airships x {self.max_steps} steps would keep "
+                             f"{self.num * (self.max_steps + 1) * 24 / 2**30:.1f} GiB of error "
+                             f"history (limit {MAX_HISTORY_BYTES / 2**30:g} GiB): shorten the "
+                             "episodes or use fewer airships")
+        variant, elastic_obs, n_sensors = cfg.variant, cfg.elastic_obs, cfg.n_sensors
+        self.airship, c0, self.loads, self.drawing = _model(cfg.ship, variant, cfg.n_modes)
+        if n_sensors > self.loads.eps.size:
+            raise ValueError(f"n_sensors must be at most the {self.loads.eps.size} load "
+                             f"stations, got {n_sensors}")
+        if not self.airship.thrusters:
+            raise ValueError(f"airship file {cfg.ship!r} has no propulsor: the environments' "
+                             "thrust channel needs at least one")
         self.variant = variant
-        self.sim = Simulator(c0, dt=dt, control_dt=1.0 / control_rate)
+        self.sim = Simulator(c0, dt=cfg.dt, control_dt=1.0 / cfg.control_rate)
         self.c0 = c0
         self.T = self.sim.control_dt
-        self.max_steps = int(round(episode_seconds * control_rate))
         w = dict(DEFAULT_REWARD_WEIGHTS)
         w["load"] = self.task.load_weight
-        for k, v in dict(reward_weights or {}).items():
-            if k not in w:
-                raise ValueError(f"unknown reward term {k!r}; known: {sorted(w)}")
-            if not np.isfinite(v):
-                raise ValueError(f"reward weight {k} must be finite, got {v!r}")
-            w[k] = float(v)
+        w.update(cfg.reward_weights)
         self.weights = w
         self.elastic_obs = elastic_obs
-        self.load_limit = float(load_limit)
-        self.steady = SteadyWind(tuple(float(v) for v in wind_ned))
-        self.w20 = self.task.turbulence_w20 if turbulence_w20 is None else float(turbulence_w20)
-        if not (np.isfinite(self.w20) and self.w20 >= 0):
-            raise ValueError(f"turbulence_w20 must be >= 0 m/s, got {turbulence_w20!r}")
-        self.gust = self.task.gust if gust is None else bool(gust)
-        self.dr = self._dr_ranges(domain_randomisation)
+        self.load_limit = cfg.load_limit
+        self.steady = SteadyWind(cfg.wind_ned)
+        self.w20 = self.task.turbulence_w20 if cfg.turbulence_w20 is None else cfg.turbulence_w20
+        self.gust = self.task.gust if cfg.gust is None else cfg.gust
+        self.dr = self._dr_ranges(cfg.domain_randomisation)
         self.calm = (not self.w20 and not self.gust and not np.any(self.steady.velocity_ned)
                      and not (self.dr and self.dr.get("wind_w20", (0, 0))[1] > 0))
         lay = self.sim.layout
@@ -221,21 +218,13 @@ class AirshipCore:
     # ------------------------------------------------------------------ setup
     @staticmethod
     def _dr_ranges(dr):
-        if dr is False or dr is None:
+        """The randomisation ranges: none, all defaults (True), or the defaults updated by
+        the (validated) ranges given."""
+        if dr is False:
             return {}
         ranges = dict(DOMAIN_RANDOMISATION)
         if dr is not True:
-            for k, v in dict(dr).items():
-                if k not in ranges:
-                    raise ValueError(f"unknown domain randomisation {k!r}; known: "
-                                     f"{sorted(ranges)}")
-                lo, hi = (float(v[0]), float(v[1]))
-                if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
-                    raise ValueError(f"domain randomisation {k} must be a range lo <= hi, "
-                                     f"got {v!r}")
-                if k != "wind_w20" and lo <= 0:
-                    raise ValueError(f"domain randomisation {k} factors must be > 0, got {v!r}")
-                ranges[k] = (lo, hi)
+            ranges.update(dr)
         return ranges
 
     def _obs_names(self):
@@ -277,6 +266,8 @@ class AirshipCore:
         self.reward = np.zeros(B)
         self.status = np.zeros(B, dtype=np.int64)
         self.done = np.zeros(B, dtype=bool)  # episode ended: reset before the next step
+        self._started = np.zeros(B, dtype=bool)    # reset at least once
+        self._all_started = False
         self._a_shape = (B, self.n_act)
         env_ = ENVELOPE
         self._envelope = np.array([env_["roll"], env_["pitch"], *env_["airspeed"],
@@ -294,6 +285,20 @@ class AirshipCore:
         self._obs_scale = np.array([OBS_SCALES[k] for k in ("airspeed_error", "altitude_error",
                                                             "heading_error", "u", "v", "w",
                                                             "rate", "angle")])
+
+    def set_max_steps(self, n: int) -> None:
+        """Change the episode length to ``n`` control steps (validated as
+        ``max_episode_steps``). Every row must be reset before its next step."""
+        n = episode_steps(None, 1.0 / self.T, n)
+        if n == self.max_steps:
+            return
+        if self.num * (n + 1) * 24 > MAX_HISTORY_BYTES:
+            raise ValueError(f"max_episode_steps={n} for {self.num} airships exceeds the "
+                             f"{MAX_HISTORY_BYTES / 2**30:g} GiB error-history limit")
+        self.max_steps = n
+        self.err_hist = np.zeros((self.num, n + 1, 3))
+        self._started[:] = False
+        self._all_started = False
 
     # ------------------------------------------------------------------ reset
     def _trim(self, c, airspeed):
@@ -377,6 +382,8 @@ class AirshipCore:
         self.k[b] = 0
         self.status[b] = 0
         self.done[b] = False
+        self._started[b] = True
+        self._all_started = bool(self._started.all())
         self.reward[b] = 0.0
         self.peak_load[b] = 0.0
         self.cost_sum[b] = 0.0
@@ -452,6 +459,8 @@ class AirshipCore:
         (STATUS codes), ``obs`` and the info arrays hold the new values of those rows."""
         B = self.num
         mask = self._all_mask if mask is None else mask
+        if not self._all_started and not self._started[mask].all():
+            raise RuntimeError("step() before reset(): call reset() to start an episode first")
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != self._a_shape:
             if a.size != B * self.n_act:

@@ -8,12 +8,16 @@ below always match the code.
 
 from __future__ import annotations
 
+import copy
 import math
+import sys
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.wrappers import TimeLimit
 
+from airship_gym.envs.config import episode_steps
 from airship_gym.envs.core import (
     ENVELOPE,
     METRIC_NOT_DEFINED,
@@ -116,7 +120,9 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
            f"{ENVELOPE['airspeed'][0]:g}-{ENVELOPE['airspeed'][1]:g} m/s,\n    altitude more than "
            f"{ENVELOPE['altitude_band']:g} m from the start: ``'envelope'``), or a numerical "
            "divergence (``'diverged'``).\n    ``truncated``: the time limit only (600 steps = "
-           "60 s by default). The last step's ``info`` holds\n    the episode metrics (RMS "
+           "60 s by default; ``episode_seconds`` or\n    ``gymnasium.make``'s "
+           "``max_episode_steps``, whichever is set; both and different is an error).\n"
+           "    The last step's ``info`` holds\n    the episode metrics (RMS "
            "errors, rise and settling times, overshoot, peak load ratio, summed\n"
            f"    cost; {METRIC_NOT_DEFINED:g} where a metric is not defined).\n"]
     args = ["    ## Arguments\n",
@@ -125,7 +131,7 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    | variant | \"flexible\" | \"flexible\", \"rigid\" or \"quasi_static\" |",
             "    | ship | \"skyship500\" | airship file (shipped name or path) |",
             "    | control_rate | 10.0 | Hz |", "    | dt | 0.01 | RK4 step [s] |",
-            "    | episode_seconds | 60.0 | time limit (match max_episode_steps) |",
+            "    | episode_seconds | 60.0 | time limit [s] (or make's max_episode_steps) |",
             "    | reward_weights | None | overrides of tracking, effort, rate, load |",
             "    | elastic_obs | \"bending\" | \"bending\", \"modal\" or \"none\" |",
             "    | n_sensors | 4 | bending sensor stations |",
@@ -159,8 +165,44 @@ class FlexAirshipEnv(gym.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         self._renderer = None
         self._rows = np.array([0])
+        self._spec = None
+
+    @property
+    def spec(self):
+        """The spec ``gymnasium.make`` set; its ``max_episode_steps`` is the environment's own
+        episode length (a ``TimeLimit`` around it reports its own, which the environment takes
+        on at ``reset``)."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value):
+        if value is not None and value.max_episode_steps is None:
+            value = copy.copy(value)
+            value.max_episode_steps = self.core.max_steps
+        self._spec = value
+
+    def _follow_time_limit(self) -> None:
+        """Take on the ``max_episode_steps`` of a ``TimeLimit`` around the environment (the
+        shortest, if several), so that the environment's last step is the one it truncates;
+        a contradiction with an ``episode_seconds`` the user set is a ``ValueError`` naming
+        both."""
+        limits = _time_limits_around(self)
+        if limits:
+            cfg = self.core.config
+            self.core.set_max_steps(episode_steps(cfg.episode_seconds, cfg.control_rate,
+                                                  min(limits)))
+
+    @property
+    def max_episode_steps(self) -> int:
+        """The episode length in control steps (truncation after this many steps)."""
+        return self.core.max_steps
+
+    def episode_metrics(self) -> dict:
+        """The metrics of the episode so far (those the last step's ``info`` carries)."""
+        return self.core.episode_metrics(0)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        self._follow_time_limit()
         super().reset(seed=seed)
         self.core.reset_rows(self._rows, [self.np_random])
         if self.render_mode == "human":
@@ -174,6 +216,11 @@ class FlexAirshipEnv(gym.Env):
 
     def step(self, action):
         core = self.core
+        a = np.asarray(action)
+        if a.shape not in ((core.n_act,), (1, core.n_act)) and not (a.ndim == 0
+                                                                  and core.n_act == 1):
+            raise ValueError(f"action must have shape ({core.n_act},) "
+                             f"({', '.join(core.act_names)}), got shape {a.shape}")
         core.advance(action)
         status = int(core.status[0])
         info = core.info_row(0)
@@ -202,6 +249,28 @@ class FlexAirshipEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def _time_limits_around(env: gym.Env) -> list[int]:
+    """``max_episode_steps`` of every ``TimeLimit`` wrapped around ``env`` on the current call
+    path (the ``reset`` in progress).
+
+    Gymnasium gives an environment no way to learn the ``max_episode_steps`` that
+    ``gymnasium.make`` (or a user's own ``TimeLimit``) truncates at (its maintainers declined
+    to pass it on, Gymnasium issue #615), yet the environment must end the episode on that
+    step to put the episode metrics in its ``info``. A wrapper's ``reset`` calls the wrapped
+    ``reset`` from its own frame, so the ``TimeLimit`` instances around this environment are
+    the ``self`` of the calling frames; their public ``spec`` says the limit."""
+    out = []
+    f = sys._getframe(2)
+    while f is not None:
+        w = f.f_locals.get("self")
+        if isinstance(w, TimeLimit) and w.unwrapped is env:
+            spec = w.spec
+            out.append(int(spec.max_episode_steps if spec is not None
+                           else w._max_episode_steps))
+        f = f.f_back
+    return out
 
 
 class FlexAirshipPitchEnv(FlexAirshipEnv):

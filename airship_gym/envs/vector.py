@@ -14,6 +14,9 @@ observation and info, the form Stable-Baselines3 expects).
 
 from __future__ import annotations
 
+import copy
+import numbers
+
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
@@ -39,6 +42,8 @@ class FlexAirshipVectorEnv(VectorEnv):
     def __init__(self, num_envs: int = 1, task: str = "full", autoreset_mode: str = "next_step",
                  render_mode: str | None = None, max_episode_steps: int | None = None,
                  **kwargs):
+        if not isinstance(num_envs, numbers.Integral) or isinstance(num_envs, bool):
+            raise TypeError(f"num_envs must be a whole number, got {num_envs!r}")
         if int(num_envs) < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
         mode = str(getattr(autoreset_mode, "value", autoreset_mode)).lower()
@@ -51,11 +56,9 @@ class FlexAirshipVectorEnv(VectorEnv):
         self.metadata = dict(self.metadata, autoreset_mode=_MODES[mode])
         self.autoreset_mode = _MODES[mode]
         self.render_mode = render_mode
-        if max_episode_steps is not None and "episode_seconds" not in kwargs:
-            rate = kwargs.get("control_rate", 10.0)
-            kwargs["episode_seconds"] = int(max_episode_steps) / rate
         self.num_envs = int(num_envs)
-        self.core = AirshipCore(self.num_envs, task, **kwargs)
+        self.core = AirshipCore(self.num_envs, task, max_episode_steps=max_episode_steps,
+                                **kwargs)
         n_obs = len(self.core.obs_names)
         self.single_action_space = spaces.Box(-1.0, 1.0, (self.core.n_act,), np.float32)
         self.single_observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
@@ -65,14 +68,37 @@ class FlexAirshipVectorEnv(VectorEnv):
         self._pending = np.zeros(self.num_envs, dtype=bool)
         self._all = np.arange(self.num_envs)
         self._renderer = None
+        self._spec = None
+
+    @property
+    def spec(self):
+        """The spec ``make_vec`` set, with ``max_episode_steps`` the airships' episode
+        length."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value):
+        if value is not None:
+            value = copy.deepcopy(value)
+            value.max_episode_steps = self.core.max_steps
+        self._spec = value
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
-            seeds = ([seed + i for i in range(self.num_envs)] if isinstance(seed, int)
-                     else list(seed))
+            if isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
+                seeds = [int(seed) + i for i in range(self.num_envs)]
+            elif isinstance(seed, str | bytes) or not hasattr(seed, "__len__"):
+                raise TypeError(f"seed must be an int or a sequence of {self.num_envs} ints, "
+                                f"got {type(seed).__name__} {seed!r}")
+            else:
+                seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"need {self.num_envs} seeds, got {len(seeds)}")
-            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+            for s in seeds:
+                if s is not None and (not isinstance(s, numbers.Integral) or isinstance(s, bool)
+                                      or s < 0):
+                    raise ValueError(f"seeds must be non-negative ints or None, got {s!r}")
+            self._rngs = [seeding.np_random(None if s is None else int(s))[0] for s in seeds]
         self.core.reset_rows(self._all, self._rngs)
         self._pending[:] = False
         return self.core.observe(), self._reset_info(self._all)
@@ -84,7 +110,17 @@ class FlexAirshipVectorEnv(VectorEnv):
 
     def step(self, actions):
         B = self.num_envs
-        actions = np.asarray(actions, dtype=float).reshape(B, -1)
+        n = self.core.n_act
+        actions = np.asarray(actions)
+        if actions.shape == (B,) and n == 1:
+            actions = actions[:, None]
+        if actions.shape != (B, n):
+            raise ValueError(f"actions must have shape ({B}, {n}) (num_envs, "
+                             f"{', '.join(self.core.act_names)}), got shape {actions.shape}")
+        if not np.issubdtype(actions.dtype, np.number) or np.issubdtype(actions.dtype,
+                                                                        np.complexfloating):
+            raise TypeError(f"actions must be real numbers, got dtype {actions.dtype}")
+        actions = actions.astype(float, copy=False)
         reset_rows = np.flatnonzero(self._pending)
         if reset_rows.size:          # next-step autoreset
             self.core.reset_rows(reset_rows, [self._rngs[i] for i in reset_rows])

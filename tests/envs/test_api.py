@@ -63,7 +63,7 @@ def test_bad_configuration_is_refused_with_a_named_error():
                      ({"reward_weights": {"speed": 1.0}}, "reward term"),
                      ({"control_rate": -1.0}, "control_rate"),
                      ({"dt": 0.5}, "dt"), ({"load_limit": 2.0}, "load_limit"),
-                     ({"domain_randomisation": {"ET": (1, 2)}}, "domain randomisation"),
+                     ({"domain_randomisation": {"ET": (1, 2)}}, "domain_randomisation"),
                      ({"turbulence_w20": -1.0}, "turbulence_w20")):
         with pytest.raises((ValueError, RuntimeError), match=word):
             gym.make("FlexAirship-v0", **kw)
@@ -81,7 +81,7 @@ def test_nan_action_raises_and_out_of_range_is_clipped():
     o1 = env.unwrapped.step(a)[0]
     o2 = env_b.unwrapped.step(np.clip(a, -1, 1))[0]
     assert np.array_equal(o1, o2)
-    with pytest.raises(ValueError, match="entries"):
+    with pytest.raises(ValueError, match=r"must have shape \(4,\) \(elevator, rudder"):
         env.unwrapped.step(np.zeros(3))
 
 
