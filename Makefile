@@ -5,14 +5,16 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export OPENBLAS_NUM_THREADS ?= 1
+TORCH_INDEX ?=
 
-.PHONY: venv demo test test-all test-slow lint figures bench clean
+.PHONY: venv demo test test-all test-slow soak lint figures bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	# torch is pinned to the CPU wheel (an unpinned torch pulls a multi-GB CUDA build).
-	$(BIN)/python -m pip install --quiet "torch==2.13.0"
+	# torch is pinned (an unpinned torch pulls a multi-GB CUDA build). Here pip finds a local
+	# CPU wheel of 2.13.0; elsewhere set TORCH_INDEX to PyTorch's CPU wheel index (README).
+	$(BIN)/python -m pip install --quiet "torch==2.13.0" $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
 	$(BIN)/python -m pip install --quiet -e ".[dev,plot,train,sweep]"
 	touch $(STAMP)
 
@@ -38,6 +40,10 @@ figures: $(STAMP)
 	$(BIN)/airship-gym et-sweep --json > docs/eigen/et_sweep.json
 	$(BIN)/airship-gym et-sweep > docs/eigen/et_sweep.txt
 	$(BIN)/python scripts/render_frame.py > /dev/null
+
+# 10^6 random-action env-steps over all ids (vector envs): NaNs, exceptions, memory
+soak: $(STAMP)
+	$(BIN)/python scripts/soak.py --steps 1000000 --json docs/soak.json
 
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[bench]"
