@@ -16,6 +16,12 @@ policy. ``--out DIR`` writes, per policy, ``<name>/episodes.csv`` and ``<name>/s
 (directly in DIR for one policy), ``comparison.md`` and ``history.png``: the time histories
 of suite episode ``--plot_episode`` (commands and responses, actions, bending load) of every
 policy in one figure.
+
+Model zips and ``vecnormalize.pkl`` are pickles, which run code when loaded: a model is loaded
+only from a run folder of ``scripts/train.py`` (its folder, or the one above for
+``eval/best_model.zip`` and ``checkpoints/``, holds the ``meta.json`` train.py writes;
+``scripts/_safety.py``), unless ``--trust_files``; otherwise the script prints why in one line
+and exits with status 2, before any policy runs.
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _cli import parse_args  # noqa: E402
+from _safety import InputError, check_trusted  # noqa: E402
 
 import airship_gym  # noqa: E402,F401  (registers the ids)
 from agents.controllers import make_policy  # noqa: E402
@@ -61,12 +68,16 @@ class Args:
     """directory for the per-episode CSV, summaries, table and plot (nothing written if empty)"""
     plot_episode: int = 0
     """suite episode whose time histories are plotted (with --out)"""
+    trust_files: bool = False
+    """load model zips (and vecnormalize.pkl) from outside train.py's run folders (pickles run
+    code when loaded)"""
 
 
 class _SB3Policy:
-    def __init__(self, path: str):
+    def __init__(self, path: str, trust_files: bool = False):
         import stable_baselines3 as sb3
 
+        check_trusted(path, trust_files)     # the zip and vecnormalize.pkl are pickles
         last = None
         for cls in (sb3.PPO, sb3.SAC, sb3.TD3):
             try:
@@ -98,9 +109,15 @@ class _SB3Policy:
         return self.model.predict(obs, deterministic=True)[0]
 
 
-def load_policy(spec: str):
-    if spec.endswith(".zip") or Path(spec).exists():
-        return _SB3Policy(spec)
+def _is_model(spec: str) -> bool:
+    return spec.endswith(".zip") or Path(spec).exists()
+
+
+def load_policy(spec: str, trust_files: bool = False):
+    """A controller of agents/ by name, or a saved SB3 model by path (``trust_files``: also
+    from outside train.py's run folders)."""
+    if _is_model(spec):
+        return _SB3Policy(spec, trust_files)
     return make_policy(spec)
 
 
@@ -150,16 +167,17 @@ def run_episode(env, policy, seed: int, history: dict | None = None) -> dict:
     return out
 
 
-def evaluate(policy_spec: str, env_id: str, episodes: int,
-             history_episode: int | None = None) -> tuple[dict, list[dict]]:
+def evaluate(policy_spec: str, env_id: str, episodes: int, history_episode: int | None = None,
+             trust_files: bool = False) -> tuple[dict, list[dict]]:
     """Run one policy on the first ``episodes`` suite seeds: (summary, per-episode rows).
-    With ``history_episode``, the summary's ``"history"`` holds that episode's histories."""
+    With ``history_episode``, the summary's ``"history"`` holds that episode's histories;
+    ``trust_files``: load a model also from outside train.py's run folders."""
     if not 1 <= episodes <= len(SUITE_SEEDS):
         raise ValueError(f"episodes must be in 1..{len(SUITE_SEEDS)}, got {episodes}")
     if history_episode is not None and not 0 <= history_episode < episodes:
         raise ValueError(f"plot_episode must be in 0..{episodes - 1}, got {history_episode}")
+    policy = load_policy(policy_spec, trust_files)
     env = gym.make(env_id)
-    policy = load_policy(policy_spec)
     rows, hist = [], {}
     for i, s in enumerate(SUITE_SEEDS[:episodes]):
         rows.append(run_episode(env, policy, s, hist if i == history_episode else None))
@@ -255,12 +273,16 @@ def _write_rows(out: Path, summary: dict, rows: list[dict]) -> None:
 
 
 def compare(specs: list[str], env_id: str, episodes: int, out: str | Path | None = None,
-            plot_episode: int = 0) -> list[dict]:
+            plot_episode: int = 0, trust_files: bool = False) -> list[dict]:
     """Evaluate several policies on the same suite episodes; with ``out``, write their rows,
-    summaries, ``comparison.md`` and ``history.png``."""
+    summaries, ``comparison.md`` and ``history.png``. Every model is checked (``trust_files``)
+    before the first policy runs."""
+    for spec in specs:
+        if _is_model(spec):
+            check_trusted(spec, trust_files)
     results = []
     for spec in specs:
-        s, rows = evaluate(spec, env_id, episodes, plot_episode if out else None)
+        s, rows = evaluate(spec, env_id, episodes, plot_episode if out else None, trust_files)
         s["history_episode"] = plot_episode
         results.append(s)
         if out:
@@ -280,7 +302,12 @@ def main(argv=None) -> int:
     specs = [p.strip() for p in args.policy.split(",") if p.strip()]
     if not specs:
         raise SystemExit("--policy names no policy")
-    results = compare(specs, args.env, args.episodes, args.out or None, args.plot_episode)
+    try:
+        results = compare(specs, args.env, args.episodes, args.out or None, args.plot_episode,
+                          args.trust_files)
+    except InputError as exc:
+        print(f"evaluate.py: error: {exc}", file=sys.stderr)
+        return 2
     if args.json:
         print(json.dumps(results[0] if len(results) == 1 else
                          {"env": args.env, "suite_version": SUITE_VERSION,

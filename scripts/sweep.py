@@ -19,7 +19,10 @@ reports ``eval_return`` (the mean return of each evaluation) to Tune; searches r
 its last value.
 
 ``--search`` takes ``key=fn(args)`` with fn one of Tune's ``uniform``, ``loguniform``,
-``choice``, ``randint`` (values read as YAML). Ray is the optional ``sweep`` extra:
+``choice``, ``randint`` (values read as YAML, split at the commas outside brackets and quotes,
+as ``train.py --set`` does: ``"policy_kwargs=choice('dict(net_arch=[64, 64])',
+'dict(net_arch=[256, 256])')"``; the sampled values reach ``train.py`` through ``--set``, whose
+expression strings are parsed, never evaluated). Ray is the optional ``sweep`` extra:
 ``pip install 'airship_gym[sweep]'``.
 """
 
@@ -71,26 +74,49 @@ class Args:
 
 
 _FN = re.compile(r"^(uniform|loguniform|choice|randint)\((.*)\)$")
+# a float without a decimal point (1e-4), which PyYAML reads as a string
+_EXP = re.compile(r"^[-+]?\d+[eE][-+]?\d+$")
+
+
+def _value(text: str):
+    """One argument of a search function: YAML, and 1e-4 as a float."""
+    import yaml
+
+    v = yaml.safe_load(text)
+    return float(v) if isinstance(v, str) and _EXP.match(v.strip()) else v
 
 
 def parse_search(text: str) -> dict:
     """``"lr=loguniform(1e-4,1e-3),n_epochs=choice(5,10)"`` -> Tune sampling objects."""
     import yaml
+    from _safety import ConfigError, split_top_level
     from ray import tune
 
     space = {}
-    for item in re.split(r",(?![^()]*\))", text):
+    for item in split_top_level(text):
         if not item.strip():
             continue
         k, sep, v = item.partition("=")
         m = _FN.match(v.strip())
         if not sep or not k.strip() or not m:
-            raise ValueError(f"--search wants key=fn(args) with fn in uniform, loguniform, "
-                             f"choice, randint; got {item!r}")
-        vals = [yaml.safe_load(a) for a in m.group(2).split(",")]
+            raise ConfigError(f"--search wants key=fn(args) with fn in uniform, loguniform, "
+                              f"choice, randint; got {item!r}")
+        try:
+            vals = [_value(a) for a in split_top_level(m.group(2))]
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"--search {k.strip()}: {m.group(2)!r} are not YAML values "
+                              f"({str(exc).splitlines()[0]})") from None
         fn = getattr(tune, m.group(1))
         space[k.strip()] = fn(vals) if m.group(1) == "choice" else fn(*vals)
     return space
+
+
+def _set_value(v) -> str:
+    """A sampled value as train.py's --set reads it back (YAML): floats with a decimal point
+    (PyYAML reads 1e-05 as a string, 1.0e-05 as a float)."""
+    text = repr(v) if isinstance(v, float) else str(v)
+    return text.replace("e", ".0e", 1) if isinstance(v, float) and "e" in text \
+        and "." not in text else text
 
 
 def run_dir(root: Path, cfg: dict, trial: str | None) -> Path:
@@ -111,7 +137,7 @@ def trial_fn(cfg: dict) -> None:
     if (out / "model.zip").exists():
         tune.report({"eval_return": float("nan"), "skipped": True})
         return
-    sets = ",".join(f"{k}={v}" for k, v in hp.items())
+    sets = ",".join(f"{k}={_set_value(v)}" for k, v in hp.items())
     args = train.Args(algo=cfg["algo"], env=cfg["env"], seed=int(cfg["seed"]),
                       timesteps=int(cfg["timesteps"]), n_envs=int(cfg["n_envs"]),
                       eval_freq=int(cfg["eval_freq"]), out=str(out), set=sets)
@@ -182,9 +208,14 @@ def sweep(args: Args):
 
 def main(argv=None) -> int:
     from _cli import parse_args
+    from _safety import InputError
 
     args = parse_args(Args, argv, __doc__.splitlines()[0])
-    grid = sweep(args)
+    try:
+        grid = sweep(args)
+    except InputError as exc:
+        print(f"sweep.py: error: {exc}", file=sys.stderr)
+        return 2
     errors = [r.error for r in grid if r.error]
     for r in grid:
         m = r.metrics or {}

@@ -15,6 +15,16 @@ Every run folder (``runs/<env>/<algo>_s<seed>_<time>/`` or ``--out``) holds: ``c
 ``checkpoints/`` (with the VecNormalize statistics of each, and SAC's latest replay buffer),
 ``eval/`` and ``tb/``. ``--resume DIR`` continues a run from its latest checkpoint, with that
 checkpoint's statistics and replay buffer.
+
+``--set`` overrides hyperparameters, ``"key=value,key=value"``, split at the commas outside
+brackets and quotes (``--set "policy_kwargs=dict(net_arch=[64, 64]),learning_starts=200"``);
+values are read as YAML. The zoo's expression strings (``policy_kwargs``, ``env_kwargs``,
+``normalize``, from the config or ``--set``) are parsed, never evaluated
+(``scripts/_safety.py``: literals, lists, dicts, ``dict(...)`` and classes such as
+``nn.ReLU``); anything else stops with a one-line error and exit status 2 before a run folder
+is made. Checkpoints are pickles, which run code when loaded: ``--resume`` loads only a run
+folder whose ``meta.json`` was written by this script (``"airship_gym_run"``, or the fields of
+earlier versions), unless ``--trust_files``.
 """
 
 from __future__ import annotations
@@ -63,7 +73,11 @@ class Args:
     progress: bool = False
     """show a progress bar (tqdm and rich)"""
     set: str = ""
-    """hyperparameter overrides, "key=value,key=value" (values read as YAML)"""
+    """hyperparameter overrides, "key=value,key=value" (values read as YAML; commas inside
+    brackets or quotes do not split)"""
+    trust_files: bool = False
+    """--resume: load the pickled checkpoints of a folder not written by this script (pickles
+    run code when loaded)"""
 
 
 ALGOS = ("ppo", "sac")
@@ -73,34 +87,71 @@ _RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs")
 
 def load_config(algo: str, env_id: str) -> dict:
     import yaml
+    from _safety import ConfigError
 
     path = ROOT / "configs" / "train" / f"{algo}.yml"
     cfg = yaml.safe_load(path.read_text())
     if env_id not in cfg:
-        raise ValueError(f"{path} has no entry for {env_id!r} (has {sorted(cfg)})")
+        raise ConfigError(f"{path} has no entry for {env_id!r} (has {sorted(cfg)})")
     out = dict(cfg[env_id])
     for k, v in out.items():
         if isinstance(v, str) and v.replace(".", "", 1).replace("e-", "", 1).isdigit():
-            raise ValueError(f"{path}: {env_id}.{k} = {v!r} was read as a string; write "
-                             "floats as 3.0e-4")
+            raise ConfigError(f"{path}: {env_id}.{k} = {v!r} was read as a string; write "
+                              "floats as 3.0e-4")
     return out
 
 
-def policy_kwargs(text: str) -> dict:
-    """The zoo writes ``policy_kwargs`` (and ``normalize``) as a Python expression, e.g.
-    ``"dict(net_arch=[64, 64])"``; evaluate it with only ``dict``, ``True``/``False`` and
-    ``torch.nn`` in scope (no builtins), as rl-baselines3-zoo does."""
-    import torch.nn as nn
+# the zoo's settings written as Python expressions (parsed by scripts/_safety.py)
+EXPR_KEYS = ("env_kwargs", "policy_kwargs", "normalize")
 
-    try:
-        out = eval(text, {"__builtins__": {}}, {"dict": dict, "nn": nn, "True": True,  # noqa: S307
-                                                "False": False})
-    except Exception as exc:
-        raise ValueError(f"policy_kwargs {text!r} is not a dict(...) expression: {exc}") \
-            from exc
-    if not isinstance(out, dict):
-        raise ValueError(f"policy_kwargs {text!r} must evaluate to a dict, got {type(out)}")
-    return out
+
+def apply_set(cfg: dict, text: str) -> dict:
+    """``cfg`` with the ``--set`` pairs ``"key=value,..."`` (split at top-level commas).
+    Values are read as YAML, those of EXPR_KEYS as the zoo's expression strings (``normalize``
+    also true/false); ConfigError on a malformed pair."""
+    import yaml
+    from _safety import MAX_CHARS, ConfigError, check_data, split_top_level
+
+    if len(text) > 4 * MAX_CHARS:
+        raise ConfigError(f"--set: {len(text)} characters, more than {4 * MAX_CHARS}")
+    for item in split_top_level(text):
+        k, sep, v = item.partition("=")
+        k = k.strip()
+        if not sep or not k.isidentifier():
+            raise ConfigError(f"--set wants key=value pairs, got {item!r}")
+        try:
+            value = yaml.safe_load(v)
+        except (yaml.YAMLError, RecursionError, ValueError) as exc:
+            if k not in EXPR_KEYS:
+                raise ConfigError(f"--set {k}: {v!r} is not a YAML value "
+                                  f"({str(exc).splitlines()[0]})") from None
+            value = v.strip()
+        if k in EXPR_KEYS and not (value is None or isinstance(value, bool)):
+            value = v.strip()     # as written: YAML would read "lambda: 1" as a mapping
+        cfg[k] = check_data(value, f"--set {k}")
+    return cfg
+
+
+def zoo_settings(cfg: dict) -> tuple[dict, dict | None, dict]:
+    """The zoo's expression settings of ``cfg``, parsed (scripts/_safety.py, never
+    evaluated): (env_kwargs, VecNormalize keyword arguments or None without normalisation,
+    the hyperparameters of the algorithm with ``policy_kwargs`` as a dict)."""
+    from _safety import ConfigError, parse_expr, parse_kwargs
+
+    # env_kwargs: a dict (or its expression) for gym.make of both envs
+    env_kw = parse_kwargs(cfg.get("env_kwargs") or {}, "env_kwargs")
+    # normalize: true, or VecNormalize's arguments, e.g. "{'norm_obs': True, 'norm_reward':
+    # False}" (a string or, from --set, a YAML mapping)
+    norm = cfg.get("normalize", False)
+    if isinstance(norm, str):
+        norm = parse_expr(norm, "normalize")
+    if not isinstance(norm, bool | dict | None):
+        raise ConfigError(f"normalize: expected true/false or a dict, got {norm!r}")
+    norm_kw = parse_kwargs(norm, "normalize") if isinstance(norm, dict) else ({} if norm else None)
+    hp = {k: v for k, v in cfg.items() if k not in _RUN_KEYS}
+    if isinstance(hp.get("policy_kwargs"), str | dict):
+        hp["policy_kwargs"] = parse_kwargs(hp["policy_kwargs"], "policy_kwargs")
+    return env_kw, norm_kw, hp
 
 
 def _git_dirty() -> bool | None:
@@ -142,7 +193,28 @@ def _git_hash() -> str:
 
 def train(args: Args, after_eval=None) -> Path:
     """Train one run (module docstring); its folder. ``after_eval(timesteps, mean_return)``
-    is called after every evaluation (scripts/sweep.py reports it to Ray Tune)."""
+    is called after every evaluation (scripts/sweep.py reports it to Ray Tune). The config,
+    ``--set`` and a ``--resume`` folder are checked before anything is written or loaded
+    (InputError)."""
+    from _safety import RUN_FORMAT, RUN_MARK, ConfigError, check_trusted
+
+    if args.algo not in ALGOS:
+        raise ConfigError(f"algo must be one of {ALGOS}, got {args.algo!r}")
+    cfg = load_config(args.algo, args.env)
+    if args.timesteps:
+        cfg["n_timesteps"] = args.timesteps
+    if args.n_envs:
+        cfg["n_envs"] = args.n_envs
+    if args.set:
+        apply_set(cfg, args.set)
+    env_kw, norm_kw, hp = zoo_settings(cfg)
+    resume = Path(args.resume) if args.resume else None
+    if resume:
+        if not resume.is_dir():
+            raise ConfigError(f"--resume {resume}: no such run folder")
+        # its checkpoints, statistics and replay buffer are pickles
+        check_trusted(resume, args.trust_files)
+
     import gymnasium as gym
     import stable_baselines3 as sb3
     import torch
@@ -153,22 +225,6 @@ def train(args: Args, after_eval=None) -> Path:
     import airship_gym  # noqa: F401
     from airship_gym.envs.sb3 import make_sb3_vec_env
 
-    if args.algo not in ALGOS:
-        raise ValueError(f"algo must be one of {ALGOS}, got {args.algo!r}")
-    cfg = load_config(args.algo, args.env)
-    if args.timesteps:
-        cfg["n_timesteps"] = args.timesteps
-    if args.n_envs:
-        cfg["n_envs"] = args.n_envs
-    if args.set:
-        import yaml
-
-        for item in args.set.split(","):
-            k, sep, v = item.partition("=")
-            if not sep or not k.strip():
-                raise ValueError(f"--set wants key=value pairs, got {item!r}")
-            cfg[k.strip()] = yaml.safe_load(v)
-    resume = Path(args.resume) if args.resume else None
     if resume:
         run = resume
     else:
@@ -182,16 +238,14 @@ def train(args: Args, after_eval=None) -> Path:
         src = ROOT / "airship_gym" / "params" / f"{ship}.toml"
         shutil.copy(src if src.exists() else ship, run / "airship.toml")
         (run / "meta.json").write_text(json.dumps({
-            "git": _git_hash(), "git_dirty": _git_dirty(), "seed": args.seed, "command": sys.argv,
+            RUN_MARK: RUN_FORMAT, "git": _git_hash(), "git_dirty": _git_dirty(),
+            "seed": args.seed, "command": sys.argv,
             "python": platform.python_version(), "sb3": sb3.__version__,
             "torch": torch.__version__, "machine": f"{platform.machine()}, "
                                                   f"{os.cpu_count()} cores",
             "cpu": _cpu_model(), "threads": {"torch": 1, "numba": _numba_threads()}},
             indent=1))
     torch.set_num_threads(1)
-    # zoo format: env_kwargs, a dict (or its expression), for gym.make of both envs
-    env_kw = cfg.get("env_kwargs") or {}
-    env_kw = policy_kwargs(env_kw) if isinstance(env_kw, str) else dict(env_kw)
     venv = VecMonitor(make_sb3_vec_env(args.env, num_envs=int(cfg["n_envs"]), seed=args.seed,
                                        **env_kw))
     # the same wrapper chain as training, so EvalCallback can copy the VecNormalize statistics
@@ -201,11 +255,7 @@ def train(args: Args, after_eval=None) -> Path:
     ck = run / "checkpoints"
     last = max((_steps(p) for p in ck.glob("model_*_steps.zip")), default=None) \
         if resume else None
-    norm = cfg.get("normalize", False)
-    # zoo format: true, or a dict expression of VecNormalize arguments, e.g.
-    # "{'norm_obs': True, 'norm_reward': False}"
-    norm_kw = policy_kwargs(norm) if isinstance(norm, str) else {}
-    if norm:
+    if norm_kw is not None:
         # resume with the checkpoint's statistics (they match its model, also when the run
         # was interrupted before writing vecnormalize.pkl), else the final ones
         saved = ck / f"model_vecnormalize_{last}_steps.pkl"
@@ -214,12 +264,9 @@ def train(args: Args, after_eval=None) -> Path:
         if resume and saved.exists():
             venv = VecNormalize.load(str(saved), venv)
         else:
-            venv = VecNormalize(venv, gamma=float(cfg.get("gamma", 0.99)), **norm_kw)
+            venv = VecNormalize(venv, **{"gamma": float(cfg.get("gamma", 0.99)), **norm_kw})
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
                                 gamma=float(cfg.get("gamma", 0.99)))
-    hp = {k: v for k, v in cfg.items() if k not in _RUN_KEYS}
-    if isinstance(hp.get("policy_kwargs"), str):
-        hp["policy_kwargs"] = policy_kwargs(hp["policy_kwargs"])
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC}[args.algo]
     if last is not None:
         model = cls.load(ck / f"model_{last}_steps.zip", env=venv, device="cpu")
@@ -252,7 +299,8 @@ def train(args: Args, after_eval=None) -> Path:
     if isinstance(venv, VecNormalize):
         venv.save(str(run / "vecnormalize.pkl"))
     # wall-clock time of training (summed over resumed segments) for the results table
-    meta = json.loads((run / "meta.json").read_text())
+    # (a folder resumed with --trust_files may have none; it gets none of train.py's fields)
+    meta = json.loads((run / "meta.json").read_text()) if (run / "meta.json").exists() else {}
     meta["train_seconds"] = meta.get("train_seconds", 0.0) + time.perf_counter() - t0
     meta["timesteps"] = int(model.num_timesteps)
     (run / "meta.json").write_text(json.dumps(meta, indent=1))
@@ -297,8 +345,13 @@ def _AfterEval(fn):
 
 def main(argv=None) -> int:
     from _cli import parse_args
+    from _safety import InputError
 
-    run = train(parse_args(Args, argv, __doc__.splitlines()[0]))
+    try:
+        run = train(parse_args(Args, argv, __doc__.splitlines()[0]))
+    except InputError as exc:
+        print(f"train.py: error: {exc}", file=sys.stderr)
+        return 2
     print(run)
     return 0
 
