@@ -162,17 +162,10 @@ class EnvConfig:
         mes = d.get("max_episode_steps")
         out["max_episode_steps"] = (None if mes is None else
                                     _int("max_episode_steps", mes, 1, MAX_EPISODE_STEPS))
-        rw = d.get("reward_weights") or {}
-        if not isinstance(rw, Mapping):
-            raise TypeError(f"reward_weights must be a dict of term -> weight, got "
-                            f"{type(rw).__name__}")
-        weights = {}
-        for k, v in rw.items():
-            if k not in DEFAULT_REWARD_WEIGHTS:
-                raise ValueError(f"reward_weights: unknown reward term {k!r}; known: "
-                                 f"{sorted(DEFAULT_REWARD_WEIGHTS)}")
-            weights[k] = _real(f"reward_weights[{k!r}]", v)
-        out["reward_weights"] = weights
+        out["reward_weights"] = {
+            k: _real(f"reward_weights[{k!r}]", v)
+            for k, v in _known_items("reward_weights", d.get("reward_weights") or {},
+                                     DEFAULT_REWARD_WEIGHTS, "reward term")}
         out["elastic_obs"] = _choice("elastic_obs", d.get("elastic_obs", "bending"), ELASTIC_OBS)
         out["n_sensors"] = _int("n_sensors", d.get("n_sensors", 4), 1, MAX_SENSORS)
         out["load_limit"] = _real("load_limit", d.get("load_limit", 0.7), 0.0, 1.0, lo_open=True)
@@ -194,6 +187,17 @@ class EnvConfig:
         return cfg
 
 
+def _known_items(name: str, value, known: Mapping, what: str):
+    """The items of the dict ``value``, each key checked against ``known``."""
+    if not isinstance(value, Mapping):
+        raise TypeError(f"{name} must be a dict of {what} -> value, got "
+                        f"{type(value).__name__} {value!r}")
+    for k in value:
+        if k not in known:
+            raise ValueError(f"{name}: unknown {what} {k!r}; known: {sorted(known)}")
+    return value.items()
+
+
 def _domain_randomisation(dr):
     if dr is None or dr is False:
         return False
@@ -203,10 +207,7 @@ def _domain_randomisation(dr):
         raise TypeError(f"domain_randomisation must be True, False or a dict of ranges, got "
                         f"{type(dr).__name__} {dr!r}")
     ranges = {}
-    for k, v in dr.items():
-        if k not in DOMAIN_RANDOMISATION:
-            raise ValueError(f"domain_randomisation: unknown range {k!r}; known: "
-                             f"{sorted(DOMAIN_RANDOMISATION)}")
+    for k, v in _known_items("domain_randomisation", dr, DOMAIN_RANDOMISATION, "range"):
         if isinstance(v, str | bytes) or not hasattr(v, "__len__") or len(v) != 2:
             raise ValueError(f"domain_randomisation[{k!r}] must be a range (lo, hi), got {v!r}")
         lo = _real(f"domain_randomisation[{k!r}] lo", v[0])
