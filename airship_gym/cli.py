@@ -1,13 +1,110 @@
-"""Command line: ``airship-gym modes | simulate | stability | et-sweep | bode | report``."""
+"""Command line: ``airship-gym modes | simulate | stability | et-sweep | bode | report``.
+
+Bad input is an argparse-style error (``airship-gym <command>: error: argument --x: ...``, exit
+code 2) before any physics runs: every numeric option is parsed by one of the ``type=`` helpers
+below (:func:`bounded` for a number, :func:`grid` for a ``start:stop:step`` range or a comma
+list), and every output path (``--out``, ``--plot``) is created and test-written first. An airship
+file error or a failed analysis is one ``airship-gym: error: ...`` line (exit 2), a failed write
+one line naming the path (exit 1), and a closed stdout (``airship-gym modes | head -1``) ends the
+command quietly.
+"""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
+import os
 import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
 
 from airship_gym.params.io import AirshipFileError
+from airship_gym.params.schema import Structure
+
+# [bound] airspeeds: the speed of sound at sea level. The potential-flow and crossflow
+# aerodynamics are incompressible; the paper sweeps to 130 m/s.
+MAX_SPEED = 340.0
+MAX_SPEEDS = 10_000          # points of one --speeds grid (one trim and eigen-analysis each)
+MAX_SCALES = 1_000           # points of --scales (one whole stability sweep each)
+MAX_SCALE = 1e4              # [bound] x the file's ET; the loader's ET bound is checked too
+MAX_DURATION = 3600.0        # [bound] s: one hour of flight is 360,001 CSV rows at 100 Hz
+MIN_DURATION = 0.01          # s: one output row interval (run_case's control_dt)
+MAX_WORKERS = 256
+
+
+def _interval(lo: float, hi: float, lo_open: bool) -> str:
+    return f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
+
+
+def bounded(kind: type = float, *, lo: float, hi: float, lo_open: bool = False,
+            unit: str = "") -> Callable[[str], float]:
+    """An argparse ``type=``: a finite ``kind`` (int or float) in ``[lo, hi]`` (``(lo, hi]`` when
+    ``lo_open``); anything else is an ``ArgumentTypeError`` that states the admissible range."""
+    noun = "an integer" if kind is int else "a number"
+    where = f"{noun} in {_interval(lo, hi, lo_open)}" + (f" {unit}" if unit else "")
+
+    def parse(text: str):
+        try:
+            x = kind(text)
+        except ValueError:
+            x = None
+        if x is None or not math.isfinite(x) or x < lo or x > hi or (lo_open and x == lo):
+            raise argparse.ArgumentTypeError(f"must be {where}, got {text!r}")
+        return x
+
+    parse.__name__ = kind.__name__
+    return parse
+
+
+def grid(what: str, one: str, *, lo: float, hi: float, lo_open: bool = False, unit: str = "",
+         max_count: int) -> Callable[[str], np.ndarray]:
+    """An argparse ``type=``: ``"start:stop:step"`` (stop included) or a comma list of ``what``
+    (one of them: ``one``), each finite and in ``[lo, hi]`` (``(lo, hi]`` when ``lo_open``), at
+    most ``max_count`` of them. Returns the values as an array (a list is sorted)."""
+    syntax = (f"{what} must be start:stop:step (stop included) or a comma list, each in "
+              f"{_interval(lo, hi, lo_open)}" + (f" {unit}" if unit else "")
+              + f", at most {max_count:,}")
+
+    def parse(text: str) -> np.ndarray:
+        def bad(why: str):
+            raise argparse.ArgumentTypeError(f"{why}; {syntax}; got {text!r}")
+
+        is_range = ":" in text
+        try:
+            v = [float(t) for t in text.split(":" if is_range else ",")]
+        except ValueError:
+            bad("not a number")
+        if not all(math.isfinite(x) for x in v):
+            bad("every number must be finite")
+        if is_range and len(v) != 3:
+            bad("a range needs three numbers")
+        names = ("start", "stop") if is_range else (one,) * len(v)
+        for name, x in zip(names, v, strict=False):
+            if x < lo or (lo_open and x == lo) or x > hi:
+                bad(f"{name} {x:g} is outside {_interval(lo, hi, lo_open)}"
+                    + (f" {unit}" if unit else ""))
+        if not is_range:
+            if len(v) > max_count:
+                bad(f"{len(v):,} {what}, more than {max_count:,}")
+            return np.sort(np.array(v))
+        a, b, step = v
+        if not step > 0:
+            bad(f"step {step:g} must be > 0")
+        if a > b:
+            bad(f"start {a:g} must be <= stop {b:g}")
+        count = (b - a) / step + 1.0                 # inf for a denormal step: rejected
+        if count > max_count:
+            bad(f"step {step:g} gives more than {max_count:,} {what}"
+                + (f" ({count:.3g})" if math.isfinite(count) else ""))
+        return a + step * np.arange(math.floor((b - a) / step + 1e-9) + 1)
+
+    parse.__name__ = what
+    return parse
 
 
 def _modes(args) -> int:
@@ -26,8 +123,6 @@ def _modes(args) -> int:
 
 
 def _simulate(args) -> int:
-    from pathlib import Path
-
     from airship_gym.analysis.cases import plot_cases, run_case, write_csv
 
     models = ["flexible", "rigid"] if args.compare else [args.model]
@@ -45,14 +140,9 @@ def _simulate(args) -> int:
 
 
 def _stability(args) -> int:
-    from airship_gym.analysis.stability import (
-        format_table,
-        parse_speeds,
-        plot_stability,
-        stability_sweep,
-    )
+    from airship_gym.analysis.stability import format_table, plot_stability, stability_sweep
 
-    res = stability_sweep(args.model, parse_speeds(args.speeds), args.airship, args.n_modes)
+    res = stability_sweep(args.model, args.speeds, args.airship, args.n_modes)
     if args.json:
         print(json.dumps(res.to_dict()))
     else:
@@ -65,14 +155,18 @@ def _stability(args) -> int:
 
 
 def _et_sweep(args) -> int:
-    from airship_gym.analysis.stability import et_sweep, parse_speeds
+    from airship_gym.analysis.stability import et_sweep
     from airship_gym.params.io import load_airship
 
     et0 = load_airship(args.airship).structure.envelope_ET
-    scales = parse_speeds(args.scales)        # same syntax: start:stop:step or a list
-    if (scales <= 0).any():
-        raise ValueError("ET scales must be > 0")
-    results = et_sweep(et0 * scales, args.model, parse_speeds(args.speeds), args.airship,
+    scales = args.scales
+    et_max = next(f.metadata["le"] for f in dataclasses.fields(Structure)
+                  if f.name == "envelope_ET")
+    if et0 * scales.max() > et_max:
+        raise ValueError(f"--scales: the largest scale {scales.max():g} gives envelope_ET = "
+                         f"{et0 * scales.max():g} N/m, above the airship files' bound "
+                         f"{et_max:g} N/m")
+    results = et_sweep(et0 * scales, args.model, args.speeds, args.airship,
                        args.n_modes, workers=args.workers)
     rows = []
     for s, r in zip(scales, results, strict=True):
@@ -135,64 +229,149 @@ def _report(args) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The ``airship-gym`` argument parser (parsing validates every numeric option)."""
+    speeds = grid("speeds", "speed", lo=0.0, hi=MAX_SPEED, unit="m/s", max_count=MAX_SPEEDS)
+    airspeed = bounded(float, lo=0.0, hi=MAX_SPEED, lo_open=True, unit="m/s")
+    n_modes = bounded(int, lo=1, hi=8)
     ap = argparse.ArgumentParser(prog="airship-gym", description="airship_gym command line")
     sub = ap.add_subparsers(dest="cmd", required=True)
     m = sub.add_parser("modes", help="vacuum and in-air bending modes, M33, M_qq, mass data")
     m.add_argument("--airship", default="skyship500",
                    help="shipped airship name or path to a TOML file (default: skyship500)")
-    m.add_argument("--n-modes", type=int, default=2, help="bending modes per plane (1-8)")
+    m.add_argument("--n-modes", type=n_modes, default=2, help="bending modes per plane (1-8)")
     m.add_argument("--added-mass", choices=("bem", "spheroid"), default="bem",
                    help="bem: capytaine on the actual hull; spheroid: analytic, equivalent "
                         "ellipsoid (the paper's route)")
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--plot", metavar="FILE", help="write mode shapes and m(eps) to a PNG")
-    m.set_defaults(func=_modes)
+    m.set_defaults(func=_modes, outputs=(("--plot", "plot", "file"),))
     s = sub.add_parser("simulate", help="the paper's time responses (case 1 and case 2)")
     s.add_argument("--case", choices=("elevator-step", "rudder-step"), required=True)
     s.add_argument("--model", choices=("flexible", "rigid", "quasi_static"), default="flexible")
     s.add_argument("--compare", action="store_true", help="flexible and rigid together")
-    s.add_argument("--duration", type=float, default=60.0, help="seconds (default 60)")
-    s.add_argument("--speed", type=float, default=30.0, help="trim airspeed [m/s]")
+    s.add_argument("--duration", default=60.0,
+                   type=bounded(float, lo=MIN_DURATION, hi=MAX_DURATION, unit="s"),
+                   help=f"seconds, {MIN_DURATION:g}-{MAX_DURATION:g} (default 60)")
+    s.add_argument("--speed", type=airspeed, default=30.0,
+                   help=f"trim airspeed, > 0 and <= {MAX_SPEED:g} [m/s]")
     s.add_argument("--out", default="out/simulate", help="output folder")
     s.add_argument("--no-plot", action="store_true")
-    s.set_defaults(func=_simulate)
+    s.set_defaults(func=_simulate, outputs=(("--out", "out", "dir"),))
     for name, fn, hlp in (("stability", _stability, "eigenvalues against speed, instabilities"),
                           ("et-sweep", _et_sweep, "instability speeds against envelope ET")):
         st = sub.add_parser(name, help=hlp)
         st.add_argument("--model", choices=("flexible", "rigid", "quasi_static"),
                         default="flexible")
-        st.add_argument("--speeds", default="0:130:1",
-                        help="start:stop:step (stop included) or a comma list [m/s]")
+        st.add_argument("--speeds", type=speeds, default="0:130:1",
+                        help=f"start:stop:step (stop included) or a comma list, 0-{MAX_SPEED:g} "
+                             f"[m/s], at most {MAX_SPEEDS:,}")
         st.add_argument("--airship", default="skyship500")
-        st.add_argument("--n-modes", type=int, default=2)
+        st.add_argument("--n-modes", type=n_modes, default=2, help="bending modes per plane (1-8)")
         st.add_argument("--json", action="store_true", help="print one JSON object")
-        st.set_defaults(func=fn)
+        st.set_defaults(func=fn, outputs=())
         if name == "stability":
             st.add_argument("--plot", metavar="DIR", help="write Figs. 14-20 style PNGs here")
+            st.set_defaults(outputs=(("--plot", "plot", "dir"),))
         else:
             st.add_argument("--scales", default="0.02,0.05,0.1,0.2,0.3,0.5,0.7,1,1.5,2",
-                            help="multiples of the file's ET (list or start:stop:step)")
-            st.add_argument("--workers", type=int, default=None,
+                            type=grid("ET scales", "ET scale", lo=0.0, hi=MAX_SCALE, lo_open=True,
+                                      max_count=MAX_SCALES),
+                            help="multiples of the file's ET (list or start:stop:step), > 0")
+            st.add_argument("--workers", type=bounded(int, lo=1, hi=MAX_WORKERS), default=None,
                             help="processes (default: one per core)")
-            st.add_argument("--operating-speed", type=float, default=30.0,
+            st.add_argument("--operating-speed", type=airspeed, default=30.0,
                             help="report the ET at which instability reaches this speed")
     b = sub.add_parser("bode", help="q/delta_E and r/delta_R, flexible and rigid (Fig. 13)")
-    b.add_argument("--speed", type=float, default=30.0, help="trim airspeed [m/s]")
+    b.add_argument("--speed", type=airspeed, default=30.0,
+                   help=f"trim airspeed, > 0 and <= {MAX_SPEED:g} [m/s]")
     b.add_argument("--airship", default="skyship500")
     b.add_argument("--plot", metavar="FILE", help="write the Bode plot to a PNG")
-    b.set_defaults(func=_bode)
+    b.set_defaults(func=_bode, outputs=(("--plot", "plot", "file"),))
     r = sub.add_parser("report", help="every eigen-analysis figure and the paper comparison")
     r.add_argument("--out", default="out/report")
-    r.add_argument("--speeds", default="0:130:1")
+    r.add_argument("--speeds", type=_checked_text(speeds), default="0:130:1",
+                   help="as for stability")
     r.add_argument("--airship", default="skyship500")
-    r.set_defaults(func=_report)
-    args = ap.parse_args(argv)
+    r.set_defaults(func=_report, outputs=(("--out", "out", "dir"),))
+    for p in sub.choices.values():
+        p.set_defaults(parser=p)             # for argparse-style errors after parsing
+    return ap
+
+
+def _checked_text(parse: Callable[[str], object]) -> Callable[[str], str]:
+    """An argparse ``type=`` that validates with ``parse`` and keeps the text (``report`` passes
+    the speeds on as text)."""
+    def check(text: str) -> str:
+        parse(text)
+        return text
+
+    check.__name__ = parse.__name__
+    return check
+
+
+def check_writable(path: str | Path, kind: str) -> None:
+    """Create the folder ``path`` (``kind="dir"``) or the folder of the file ``path``
+    (``kind="file"``) and test-write it; raises OSError when that fails."""
+    p = Path(path)
+    folder = p if kind == "dir" else p.parent
+    folder.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryFile(dir=folder):
+        pass
+    if kind == "file" and p.exists():
+        with p.open("ab"):                   # an existing file must be writable (not truncated)
+            pass
+
+
+def _os_error(exc: OSError) -> str:
+    what = exc.strerror or str(exc)
+    return f"{exc.filename}: {what}" if exc.filename else what
+
+
+def _run(argv: list[str] | None) -> int:
+    args = build_parser().parse_args(argv)
+    for flag, dest, kind in args.outputs:
+        path = getattr(args, dest)
+        if path is None:
+            continue
+        try:
+            check_writable(path, kind)
+        except OSError as exc:
+            args.parser.error(f"argument {flag}: cannot write {path!r}: "
+                              f"{exc.strerror or exc}")
     try:
         return args.func(args)
     except (AirshipFileError, ValueError, RuntimeError) as exc:
         print(f"airship-gym: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        raise                                # main() handles a closed stdout
+    except OSError as exc:                   # e.g. a write that failed after the check
+        print(f"airship-gym: error: {_os_error(exc)}", file=sys.stderr)
+        return 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; returns the exit code (0 ok, 2 bad input, 1 a failed write or a closed
+    stdout) and never raises SystemExit, so it can be called in-process."""
+    try:
+        try:
+            return _run(argv)
+        except SystemExit as exc:            # argparse: --help (0) or a usage error (2)
+            return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        finally:
+            sys.stdout.flush()               # a closed pipe shows here, not at shutdown
+    except BrokenPipeError:
+        # the reader went away (``airship-gym modes | head -1``): as Python's docs on SIGPIPE
+        # recommend, point stdout at devnull so the shutdown flush does not raise again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(devnull, sys.stdout.fileno())
+        except (AttributeError, OSError, ValueError):   # not a real file (captured stdout)
+            pass
+        finally:
+            os.close(devnull)
+        return 1
 
 
 if __name__ == "__main__":

@@ -1,14 +1,24 @@
-"""`airship-gym modes` output contract and error handling."""
+"""`airship-gym` output contract and error handling: every bad option, output path or closed
+stdout is a one-line error, never a traceback."""
 
+import contextlib
+import io
 import json
+import math
+import os
 import subprocess
 import sys
+from importlib import resources
 from pathlib import Path
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import airship_gym
-from airship_gym.cli import main
+from airship_gym.analysis.stability import parse_speeds
+from airship_gym.cli import build_parser, main
 
 
 def test_modes_json_keys(capsys):
@@ -68,3 +78,227 @@ def test_core_imports_no_rl_stack():
             assert "gymnasium" not in f.read_text(), f
     for f in ("sim.py", "integrators.py", "wind.py", "cli.py"):
         assert "gymnasium" not in (pkg / f).read_text(), f
+
+
+def last_error_line(capsys) -> str:
+    """The final stderr line (argparse prints the usage first, which lists every option)."""
+    return capsys.readouterr().err.strip().splitlines()[-1]
+
+
+@pytest.mark.parametrize("speeds, why", [
+    ("0:inf:1", "every number must be finite"),
+    ("0:1e12:1e-6", "stop 1e+12 is outside [0, 340] m/s"),
+    ("0:340:1e-3", "step 0.001 gives more than 10,000 speeds"),
+    ("0:340:1e-320", "gives more than 10,000 speeds"),
+    ("5:1:1", "start 5 must be <= stop 1"),
+    ("0:10:0", "step 0 must be > 0"),
+    ("-1:10:1", "start -1 is outside"),
+    ("1:2", "a range needs three numbers"),
+    ("10,nan", "every number must be finite"),
+    ("10,fast", "not a number"),
+    ("10,400", "speed 400 is outside"),
+])
+def test_bad_speed_ranges_are_argparse_errors(capsys, speeds, why):
+    assert main(["stability", f"--speeds={speeds}"]) == 2
+    line = last_error_line(capsys)
+    assert line.startswith("airship-gym stability: error: argument --speeds: ")
+    assert why in line and "speeds must be start:stop:step" in line
+
+
+def test_report_speeds_are_checked_before_running(capsys, tmp_path):
+    assert main(["report", "--out", str(tmp_path / "r"), "--speeds", "0:inf:1"]) == 2
+    assert "argument --speeds: every number must be finite" in last_error_line(capsys)
+    assert not (tmp_path / "r").exists()        # nothing was run or written
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["modes", "--n-modes=0"], "--n-modes"),
+    (["modes", "--n-modes=9"], "--n-modes"),
+    (["modes", "--n-modes=1.5"], "--n-modes"),
+    (["simulate", "--case=elevator-step", "--duration=-5"], "--duration"),
+    (["simulate", "--case=elevator-step", "--duration=0"], "--duration"),
+    (["simulate", "--case=elevator-step", "--duration=nan"], "--duration"),
+    (["simulate", "--case=elevator-step", "--duration=1e9"], "--duration"),
+    (["simulate", "--case=rudder-step", "--speed=-1"], "--speed"),
+    (["simulate", "--case=rudder-step", "--speed=inf"], "--speed"),
+    (["stability", "--n-modes=0"], "--n-modes"),
+    (["et-sweep", "--n-modes=-2"], "--n-modes"),
+    (["et-sweep", "--workers=0"], "--workers"),
+    (["et-sweep", "--workers=two"], "--workers"),
+    (["et-sweep", "--operating-speed=0"], "--operating-speed"),
+    (["et-sweep", "--operating-speed=1e300"], "--operating-speed"),
+    (["bode", "--speed=0"], "--speed"),
+    (["bode", "--speed=nan"], "--speed"),
+])
+def test_bad_numeric_options_are_argparse_errors(capsys, argv, option):
+    assert main(argv) == 2
+    line = last_error_line(capsys)
+    assert line.startswith(f"airship-gym {argv[0]}: error: argument {option}: must be ")
+    assert repr(argv[-1].split("=", 1)[1]) in line      # the offending value is quoted
+
+
+def test_negative_duration_writes_nothing(capsys, tmp_path):
+    """It used to exit 0 with an empty CSV."""
+    out = tmp_path / "sim"
+    assert main(["simulate", "--case", "elevator-step", "--duration", "-5", "--out", str(out),
+                 "--no-plot"]) == 2
+    assert "argument --duration: must be a number in [0.01, 3600] s, got '-5'" in \
+        last_error_line(capsys)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("scales, why", [("-1", "ET scale -1 is outside (0, 10000]"),
+                                         ("0,1", "ET scale 0 is outside"),
+                                         ("1,inf", "every number must be finite"),
+                                         ("0.1:2:0", "step 0 must be > 0")])
+def test_bad_et_scales_talk_about_scales(capsys, scales, why):
+    assert main(["et-sweep", f"--scales={scales}"]) == 2
+    line = last_error_line(capsys)
+    assert line.startswith("airship-gym et-sweep: error: argument --scales: ")
+    assert why in line and "ET scales must be" in line and "speed" not in line
+
+
+def test_et_scale_beyond_the_et_bound(capsys, tmp_path):
+    """A scale the parser admits but that takes the file's ET past the schema's bound (checked
+    after loading the file, before any sweep)."""
+    text = resources.files("airship_gym.params").joinpath("skyship500.toml").read_text()
+    stiff = tmp_path / "stiff.toml"
+    stiff.write_text(text.replace("envelope_ET = 433440.0", "envelope_ET = 1e8"))
+    assert main(["et-sweep", "--airship", str(stiff), "--scales", "1,1e3", "--speeds", "10"]) == 2
+    assert last_error_line(capsys) == (
+        "airship-gym: error: --scales: the largest scale 1000 gives envelope_ET = 1e+11 N/m, "
+        "above the airship files' bound 1e+10 N/m")
+
+
+def _blocked(tmp_path) -> Path:
+    """A path that cannot be created: its parent is a regular file."""
+    (tmp_path / "afile").write_text("x")
+    return tmp_path / "afile" / "sub"
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--case", "elevator-step", "--out", "{}"],
+    ["simulate", "--case", "rudder-step", "--no-plot", "--out", "{}"],
+    ["modes", "--plot", "{}/modes.png"],
+    ["stability", "--plot", "{}"],
+    ["bode", "--plot", "{}/bode.png"],
+    ["report", "--out", "{}"],
+])
+def test_unwritable_output_is_a_one_line_error(capsys, tmp_path, argv):
+    blocked = str(_blocked(tmp_path))
+    argv = [a.format(blocked) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    line = err.strip().splitlines()[-1]
+    assert line.startswith(f"airship-gym {argv[0]}: error: argument {argv[-2]}: cannot write "
+                           f"'{argv[-1]}': ")
+
+
+def test_plot_onto_a_directory_is_an_error(capsys, tmp_path):
+    assert main(["bode", "--plot", str(tmp_path)]) == 2
+    assert f"argument --plot: cannot write '{tmp_path}': Is a directory" in \
+        last_error_line(capsys)
+
+
+@pytest.mark.skipif(not Path("/proc/self").exists(), reason="needs Linux /proc")
+def test_out_in_proc(capsys):
+    assert main(["simulate", "--case", "elevator-step", "--out", "/proc/nope"]) == 2
+    assert last_error_line(capsys) == ("airship-gym simulate: error: argument --out: cannot "
+                                       "write '/proc/nope': No such file or directory")
+
+
+def test_closed_stdout_exits_quietly():
+    """`airship-gym modes | head -1`: the reader is gone before the output is written (the
+    cheapest command that prints: modes with the analytic added mass)."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        r = subprocess.run([sys.executable, "-m", "airship_gym.cli", "modes", "--added-mass",
+                            "spheroid"], stdout=write_end, stderr=subprocess.PIPE, text=True,
+                           env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+    finally:
+        os.close(write_end)
+    assert r.stderr == ""
+    assert r.returncode == 1
+
+
+OPTIONS = [  # (argv before the option, option, bounds of a parsed value)
+    (["modes"], "--n-modes", (1, 8)),
+    (["simulate", "--case=elevator-step"], "--duration", (0.01, 3600.0)),
+    (["simulate", "--case=elevator-step"], "--speed", (0.0, 340.0)),
+    (["stability"], "--n-modes", (1, 8)),
+    (["et-sweep"], "--workers", (1, 256)),
+    (["et-sweep"], "--operating-speed", (0.0, 340.0)),
+    (["bode"], "--speed", (0.0, 340.0)),
+]
+GRIDS = [(["stability"], "--speeds", 0.0, 10_000), (["et-sweep"], "--speeds", 0.0, 10_000),
+         (["et-sweep"], "--scales", 0.0, 1_000), (["report"], "--speeds", 0.0, 10_000)]
+
+_numbers = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.floats(-1e3, 1e3).map(lambda x: f"{x:g}"),
+    st.integers(-10**6, 10**6).map(str),
+    st.sampled_from(["", "nan", "-inf", "1e400", "1_000", " 5 ", "0x10", "1e-320", "-0",
+                     "9" * 5000]),
+    st.text(max_size=8))
+
+
+def _parse(argv):
+    """Namespace, or None after an argparse error (whose message names the option)."""
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        try:
+            return build_parser().parse_args(argv)
+        except SystemExit as exc:
+            assert exc.code == 2
+    return err.getvalue()
+
+
+@settings(max_examples=200, deadline=None)
+@given(case=st.sampled_from(OPTIONS), text=_numbers)
+def test_numeric_options_parse_or_name_the_option(case, text):
+    before, option, (lo, hi) = case
+    ns = _parse([*before, f"{option}={text}"])
+    if isinstance(ns, str):
+        assert f"error: argument {option}: must be " in ns
+        return
+    value = getattr(ns, option[2:].replace("-", "_"))
+    assert math.isfinite(value) and lo <= value <= hi
+    if option in ("--speed", "--operating-speed"):
+        assert value > 0
+
+
+_grid_texts = st.one_of(
+    st.tuples(*[st.floats(allow_nan=True, allow_infinity=True)] * 3).map(
+        lambda t: ":".join(repr(x) for x in t)),
+    st.tuples(st.floats(0, 400), st.floats(0, 400), st.floats(1e-3, 50)).map(
+        lambda t: ":".join(f"{x:g}" for x in t)),
+    st.lists(st.floats(-10, 400), min_size=1, max_size=6).map(
+        lambda v: ",".join(f"{x:g}" for x in v)),
+    st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=1, max_size=4).map(
+        lambda v: ",".join(repr(x) for x in v)),
+    _numbers)
+
+
+@settings(max_examples=200, deadline=None)
+@given(case=st.sampled_from(GRIDS), text=_grid_texts)
+def test_grid_options_parse_or_name_the_option(case, text):
+    before, option, lo, max_count = case
+    ns = _parse([*before, f"{option}={text}"])
+    if isinstance(ns, str):
+        assert f"error: argument {option}: " in ns and " must be start:stop:step " in ns
+        return
+    value = getattr(ns, option[2:])
+    if isinstance(value, str):                           # report keeps the text
+        assert value == text
+        value = parse_speeds(text)
+    else:                                                # the analysis parser agrees
+        np.testing.assert_array_equal(value, parse_speeds(text))
+    assert 1 <= value.size <= max_count and np.isfinite(value).all()
+    hi = 1e4 if option == "--scales" else 340.0
+    # a range's last point may pass stop by step * 1e-9 (parse_speeds' rounding allowance), and
+    # step <= hi when there are two points or more
+    assert value.min() >= lo and value.max() <= hi * (1 + 2e-9)
+    if option == "--scales":
+        assert value.min() > 0

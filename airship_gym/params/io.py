@@ -1,9 +1,11 @@
 """Strict TOML loader for airship parameter files.
 
 ``load_airship("skyship500")`` loads a file shipped in this package; any other argument is a
-path. The loader rejects a missing, unknown, non-numeric, NaN/inf or non-physical value with an
-:class:`AirshipFileError` that names the file, the key and the value, e.g.
-``skyship500.toml: hull.length must be > 0, got -3.0``.
+path. The loader rejects an unreadable or non-UTF-8 file, invalid TOML, a missing, unknown,
+non-numeric, NaN/inf, out-of-bounds (see :mod:`airship_gym.params.schema`) or non-physical value,
+and an airship without propulsors, with an :class:`AirshipFileError` that names the file, the key
+and the value, e.g. ``skyship500.toml: hull.length must be > 0, got -3.0``. No other exception
+type escapes :func:`load_airship` for any file content.
 """
 
 from __future__ import annotations
@@ -55,24 +57,37 @@ def load_airship(name_or_path: str | Path = "skyship500") -> Airship:
     text, label = _read(name_or_path)
     try:
         raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
+    except ValueError as exc:     # TOMLDecodeError, or an integer literal beyond 4300 digits
         raise AirshipFileError(f"{label}: not valid TOML: {exc}") from None
     return airship_from_dict(raw, label=label)
 
 
 def _read(name_or_path: str | Path) -> tuple[str, str]:
     p = Path(name_or_path)
-    if p.suffix == ".toml" or p.exists():
-        if not p.is_file():
+    try:
+        is_path = p.suffix == ".toml" or p.exists()
+        data = p.read_bytes() if is_path and p.is_file() else None
+    except (OSError, ValueError) as exc:      # unreadable, name too long, a NUL byte in it
+        raise AirshipFileError(f"cannot read airship file {p}: {exc}") from None
+    if is_path:
+        if data is None:
             raise AirshipFileError(f"airship file not found: {p}")
-        return p.read_text(encoding="utf-8"), str(p)
+        return _decode(data, str(p)), str(p)
     name = str(name_or_path)
     res = resources.files("airship_gym.params").joinpath(f"{name}.toml")
     if not res.is_file():
         raise AirshipFileError(
             f"unknown airship {name!r}: not a file path and not one of {shipped_airships()}"
         )
-    return res.read_text(encoding="utf-8"), f"{name}.toml"
+    return _decode(res.read_bytes(), f"{name}.toml"), f"{name}.toml"
+
+
+def _decode(data: bytes, label: str) -> str:
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise AirshipFileError(f"{label}: not UTF-8 text (TOML files are UTF-8): byte "
+                               f"{data[exc.start:exc.start + 1]!r} at offset {exc.start}") from None
 
 
 def airship_from_dict(raw: dict[str, Any], label: str = "<dict>") -> Airship:
@@ -98,6 +113,11 @@ def airship_from_dict(raw: dict[str, Any], label: str = "<dict>") -> Airship:
     thrusters = tables.get("thrusters", [])
     if not isinstance(thrusters, list):
         err.fail("thrusters must be an array of tables [[thrusters]]")
+    if not thrusters:
+        # the trims (trim_generalised, trim_level) balance drag with thrust and the
+        # environments' actions command the propulsors: no analysis or env runs without one
+        err.fail("missing key: at least one [[thrusters]] propulsor is required (trim and the "
+                 "environments' thrust actions need one)")
     parts["thrusters"] = tuple(
         _build(Thruster, t, f"thrusters[{i}]", err) for i, t in enumerate(thrusters)
     )
@@ -161,7 +181,10 @@ def _build(cls, table: dict, path: str, err: _Errors):
 def _number(v: Any, meta: dict, key: str, err: _Errors) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         err.fail(f"{key} must be a number, got {v!r}")
-    x = float(v)
+    try:
+        x = float(v)
+    except OverflowError:        # an integer beyond the float range
+        err.fail(f"{key} must be finite, got an integer of ~1e{int(v.bit_length() * 0.30103)}")
     if not math.isfinite(x):
         err.fail(f"{key} must be finite, got {v!r}")
     for bound, ok, word in (("gt", lambda a, b: a > b, ">"), ("ge", lambda a, b: a >= b, ">="),

@@ -8,6 +8,13 @@ Longitudinal positions are stations ``eps`` measured from the nose along the und
 centreline, as in the paper (Fig. 6). Lateral and vertical offsets are body-frame ``y`` (to
 starboard) and ``z`` (down) from the centreline. The body frame origin, the centre of volume, is
 computed from the hull profile, so no position in the file depends on it.
+
+Bounds: every number must be finite; the ``gt``/``ge``/``lt``/``le`` limits below reject what is
+non-physical (a negative mass) and absurd magnitudes (``envelope_ET = 1e308``) that would pass the
+loader only to overflow in the physics later. Upper limits are set far above any airship built,
+so they never constrain a real design; each carries its reasoning in a ``[bound]`` comment. The
+cross-field checks (fineness >= 1, fins and masses on the hull, ...) are in
+:func:`airship_gym.params.io._check_physics`.
 """
 
 from __future__ import annotations
@@ -15,6 +22,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
+# [bound] The longest hull the schema admits. The largest airships built were ~245 m long
+# (Hindenburg, Graf Zeppelin II); every station, chord, span and offset is bounded by this too.
+MAX_LENGTH = 1000.0
 
 
 def _f(unit: str, *, gt: float | None = None, ge: float | None = None,
@@ -31,7 +42,10 @@ class Meta:
 
 @dataclass(frozen=True)
 class Environment:
+    # [bound] ISA sea level is 1.225 kg/m^3; 2 kg/m^3 is sea-level air at -97 C, colder than
+    # any air recorded on Earth
     air_density: float = _f("kg/m^3", gt=0.0, le=2.0)
+    # [bound] Earth 9.81, Jupiter's cloud tops 24.8 m/s^2
     gravity: float = _f("m/s^2", gt=0.0, le=30.0)
 
 
@@ -51,11 +65,14 @@ class Hull:
     """
 
     profile: str = field(metadata={"choices": ("elliptic_power", "ellipsoid")})
-    length: float = _f("m", gt=0.0, le=1000.0)
-    max_radius: float = _f("m", gt=0.0)
+    length: float = _f("m", gt=0.0, le=MAX_LENGTH)          # [bound] MAX_LENGTH
+    # [bound] half of MAX_LENGTH (the fineness check also needs max_radius <= length / 2)
+    max_radius: float = _f("m", gt=0.0, le=MAX_LENGTH / 2)
     max_radius_station: float = _f("-", gt=0.0, lt=1.0, doc="x_m / L")
+    # [bound] 0.5 is an elliptic, 1 a parabolic afterbody; above 2 the tail is a thin cusp
     tail_exponent: float = _f("-", gt=0.0, le=2.0)
-    viscous_start: float = _f("m", gt=0.0, doc="eps_V, start of the viscous crossflow region")
+    viscous_start: float = _f("m", gt=0.0, le=MAX_LENGTH,    # [bound] a station (< length)
+                              doc="eps_V, start of the viscous crossflow region")
 
     def radius(self, eps):
         """R(eps) [m] at stations ``eps`` [m] from the nose (0 outside the hull)."""
@@ -85,8 +102,14 @@ class Hull:
 
 @dataclass(frozen=True)
 class Structure:
-    envelope_ET: float = _f("N/m", gt=0.0, doc="envelope modulus x thickness")
-    internal_pressure: float = _f("Pa", gt=0.0, doc="envelope overpressure (wrinkling moment)")
+    # [bound] fabric envelopes are 1e5-1e6 N/m (Skyship-500: 4.3e5); a 1 cm steel shell is
+    # 200 GPa x 0.01 m = 2e9 N/m. 1e10 admits a near-rigid hull for stiffness studies (the
+    # simulator then asks for a smaller dt); 1e308 overflows to inf in the first product
+    envelope_ET: float = _f("N/m", gt=0.0, le=1e10, doc="envelope modulus x thickness")
+    # [bound] blimps run at 250-750 Pa; a full atmosphere (1e5 Pa) of overpressure bursts any
+    # envelope
+    internal_pressure: float = _f("Pa", gt=0.0, le=1e5,
+                                  doc="envelope overpressure (wrinkling moment)")
 
 
 @dataclass(frozen=True)
@@ -111,21 +134,29 @@ class Fins:
     """
 
     angles_deg: tuple[float, ...] = field(metadata={"unit": "deg", "doc": "Phi_F of each fin"})
-    root_le_station: float = _f("m", ge=0.0)
-    root_chord: float = _f("m", gt=0.0)
-    tip_chord: float = _f("m", gt=0.0)
-    tip_le_offset: float = _f("m", doc="tip leading edge aft of the root leading edge")
-    semispan: float = _f("m", gt=0.0, doc="b: centreline to fin tip")
-    flap_chord: float = _f("m", gt=0.0, doc="c_f: control-surface chord at the trailing edge")
+    # [bound] stations, chords, offsets and the span: MAX_LENGTH (the cross-field checks then
+    # keep the fin on the hull)
+    root_le_station: float = _f("m", ge=0.0, le=MAX_LENGTH)
+    root_chord: float = _f("m", gt=0.0, le=MAX_LENGTH)
+    tip_chord: float = _f("m", gt=0.0, le=MAX_LENGTH)
+    tip_le_offset: float = _f("m", ge=-MAX_LENGTH, le=MAX_LENGTH,
+                              doc="tip leading edge aft of the root leading edge")
+    semispan: float = _f("m", gt=0.0, le=MAX_LENGTH, doc="b: centreline to fin tip")
+    flap_chord: float = _f("m", gt=0.0, le=MAX_LENGTH,
+                           doc="c_f: control-surface chord at the trailing edge")
+    # [bound] beyond ~45 deg a flap is stalled and the linear fin model (Eq. 25) meaningless
     max_deflection_deg: float = _f("deg", gt=0.0, le=45.0)
 
 
 @dataclass(frozen=True)
 class Thruster:
-    station: float = _f("m", ge=0.0, doc="eps of the propulsor")
-    y: float = _f("m")
-    z: float = _f("m")
-    max_thrust: float = _f("N", gt=0.0)
+    # [bound] positions: MAX_LENGTH from the nose and from the centreline
+    station: float = _f("m", ge=0.0, le=MAX_LENGTH, doc="eps of the propulsor")
+    y: float = _f("m", ge=-MAX_LENGTH, le=MAX_LENGTH)
+    z: float = _f("m", ge=-MAX_LENGTH, le=MAX_LENGTH)
+    # [bound] 1e7 N is 20 times the largest jet engine (~0.5 MN); airship propulsors are kN
+    max_thrust: float = _f("N", gt=0.0, le=1e7)
+    # [bound] a swivel from straight ahead to straight back
     max_vector_angle_deg: float = _f("deg", ge=0.0, le=180.0)
 
 
@@ -134,12 +165,17 @@ class Actuators:
     """First-order lag with a rate limit for each actuator group (the environment layer's
     actuator model; the physics takes the actual positions as inputs)."""
 
-    surface_time_constant: float = _f("s", gt=0.0, doc="elevator and rudder servo lag")
-    surface_rate_deg_s: float = _f("deg/s", gt=0.0, doc="elevator and rudder rate limit")
-    thrust_time_constant: float = _f("s", gt=0.0, doc="propulsor thrust lag")
-    thrust_rate: float = _f("N/s", gt=0.0, doc="thrust rate limit per propulsor")
-    vector_time_constant: float = _f("s", gt=0.0, doc="thrust-vector swivel lag")
-    vector_rate_deg_s: float = _f("deg/s", gt=0.0, doc="thrust-vector swivel rate limit")
+    # [bound] time constants: 1e3 s, a lag far longer than any 60 s episode (servos and engines
+    # are 0.1-2 s). Rates: 1e5 deg/s (full travel in under a millisecond, i.e. no limit at any
+    # time step) and 1e10 N/s (the largest max_thrust, 1e7 N, in a millisecond)
+    surface_time_constant: float = _f("s", gt=0.0, le=1e3, doc="elevator and rudder servo lag")
+    surface_rate_deg_s: float = _f("deg/s", gt=0.0, le=1e5,
+                                   doc="elevator and rudder rate limit")
+    thrust_time_constant: float = _f("s", gt=0.0, le=1e3, doc="propulsor thrust lag")
+    thrust_rate: float = _f("N/s", gt=0.0, le=1e10, doc="thrust rate limit per propulsor")
+    vector_time_constant: float = _f("s", gt=0.0, le=1e3, doc="thrust-vector swivel lag")
+    vector_rate_deg_s: float = _f("deg/s", gt=0.0, le=1e5,
+                                  doc="thrust-vector swivel rate limit")
 
 
 @dataclass(frozen=True)
@@ -160,11 +196,14 @@ class MassComponent:
 
     name: str = field(metadata={"doc": "label"})
     kind: str = field(metadata={"choices": ("shell", "volume", "segment", "fins")})
-    mass: float = _f("kg", gt=0.0)
-    start: float = _f("m", ge=0.0)
-    end: float = _f("m", ge=0.0)
-    y: float = _f("m")
-    z: float = _f("m")
+    # [bound] 1e10 kg is ten times the air displaced by the largest hull the schema admits (a
+    # 1000 m sphere, 5.2e8 m^3, at 2 kg/m^3); the Hindenburg's gross mass was ~2.2e5 kg
+    mass: float = _f("kg", gt=0.0, le=1e10)
+    # [bound] positions: MAX_LENGTH (the cross-field check keeps segments on the hull)
+    start: float = _f("m", ge=0.0, le=MAX_LENGTH)
+    end: float = _f("m", ge=0.0, le=MAX_LENGTH)
+    y: float = _f("m", ge=-MAX_LENGTH, le=MAX_LENGTH)
+    z: float = _f("m", ge=-MAX_LENGTH, le=MAX_LENGTH)
 
 
 @dataclass(frozen=True)

@@ -148,3 +148,83 @@ def test_missing_file(tmp_path):
         load_airship(tmp_path / "nope.toml")
     with pytest.raises(AirshipFileError, match="unknown airship 'zeppelin'"):
         load_airship("zeppelin")
+
+
+def test_non_utf8_file_names_the_file(tmp_path):
+    p = tmp_path / "latin1.toml"
+    text = resources.files("airship_gym.params").joinpath("ellipsoid_test.toml").read_text()
+    p.write_bytes(text.replace('"ellipsoid-test"', '"ellipso\u00efde"').encode("latin-1"))
+    with pytest.raises(AirshipFileError,
+                       match=r"latin1\.toml: not UTF-8 text .*: byte b'\\xef' at offset \d+"):
+        load_airship(p)
+
+
+def test_integer_literal_beyond_the_toml_limit(tmp_path):
+    """tomllib raises a plain ValueError for integers over 4300 digits."""
+    p = tmp_path / "huge.toml"
+    text = resources.files("airship_gym.params").joinpath("skyship500.toml").read_text()
+    p.write_text(text.replace("envelope_ET = 433440.0", "envelope_ET = " + "9" * 5000))
+    with pytest.raises(AirshipFileError, match=r"huge\.toml: not valid TOML: .*4300 digits"):
+        load_airship(p)
+
+
+def test_integer_beyond_the_float_range():
+    r = raw()
+    r["structure"]["envelope_ET"] = 10**400
+    expect(r, r"structure\.envelope_ET must be finite, got an integer of ~1e400")
+
+
+def test_unreadable_path():
+    with pytest.raises(AirshipFileError, match=r"cannot read airship file x{20}.*too long"):
+        load_airship("x" * 5000 + ".toml")
+
+
+@pytest.mark.parametrize("path, value, pattern", [
+    (("structure", "envelope_ET"), 1e308, r"structure\.envelope_ET must be <= 1e\+10, got 1e\+308"),
+    (("structure", "internal_pressure"), 1e9, r"structure\.internal_pressure must be <= 100000"),
+    (("hull", "max_radius"), 1e6, r"hull\.max_radius must be <= 500, got 1e\+06"),
+    (("fins", "semispan"), 1e5, r"fins\.semispan must be <= 1000, got 100000"),
+    (("fins", "tip_le_offset"), -1e300, r"fins\.tip_le_offset must be >= -1000"),
+    (("thrusters", 0, "max_thrust"), 1e12, r"thrusters\[0\]\.max_thrust must be <= 1e\+07"),
+    (("thrusters", 1, "y"), -1e6, r"thrusters\[1\]\.y must be >= -1000, got -1e\+06"),
+    (("actuators", "thrust_rate"), 1e300, r"actuators\.thrust_rate must be <= 1e\+10"),
+    (("actuators", "vector_time_constant"), 1e7, r"actuators\.vector_time_constant must be <= "
+                                                  r"1000"),
+    (("mass", 0, "mass"), 1e30, r"mass\[0\]\.mass must be <= 1e\+10, got 1e\+30"),
+    (("mass", 2, "z"), 1e4, r"mass\[2\]\.z must be <= 1000, got 10000"),
+])
+def test_absurd_magnitudes(path, value, pattern):
+    r = raw()
+    node = r
+    for k in path[:-1]:
+        node = node[k]
+    node[path[-1]] = value
+    expect(r, pattern)
+
+
+def test_every_number_has_an_upper_and_a_lower_bound():
+    """Absurd magnitudes are rejected by the schema, not by a crash later in the physics."""
+    import dataclasses
+    from typing import get_type_hints
+
+    from airship_gym.params import schema
+
+    for cls in (schema.Environment, schema.Hull, schema.Structure, schema.Aerodynamics,
+                schema.Fins, schema.Thruster, schema.Actuators, schema.MassComponent):
+        hints = get_type_hints(cls)
+        for f in dataclasses.fields(cls):
+            if hints[f.name] is float:
+                m = f.metadata
+                assert m["le"] is not None or m["lt"] is not None, f"{cls.__name__}.{f.name}"
+                assert m["ge"] is not None or m["gt"] is not None, f"{cls.__name__}.{f.name}"
+
+
+@pytest.mark.parametrize("thrusters", [None, []])
+def test_no_thrusters(thrusters):
+    """The trims balance drag with thrust and the environments command the propulsors."""
+    r = raw()
+    if thrusters is None:
+        del r["thrusters"]
+    else:
+        r["thrusters"] = thrusters
+    expect(r, r"t\.toml: missing key: at least one \[\[thrusters\]\] propulsor is required")
