@@ -210,6 +210,7 @@ def test_read_only_install_without_home_falls_back_with_one_warning(tmp_path):
     assert Path(folder).is_relative_to(tmp) and Path(folder).parent.name == "numba"
     assert float(value) == 1.0
     assert r.stderr.count("CacheWarning") == 1 and str(home / ".cache") in r.stderr
+    assert r.stderr.count("compiled on first use") == 1      # the one line of issue 13 (9)
     assert any(Path(folder).rglob("*.nbi"))       # the function's machine code was saved
     # an unwritable AIRSHIP_GYM_CACHE is no crash either
     bad = tmp_path / "file"
