@@ -126,6 +126,29 @@ def test_sources_hash_changes_with_any_hashed_file(tmp_path):
     assert len(h0.stdout.strip()) == 64 and h0.stdout != h1.stdout
 
 
+def test_sources_edited_while_running_are_not_cached(tmp_path):
+    """A module imported after the sources changed is compiled in memory, with one warning;
+    what was defined before keeps its disk cache."""
+    site = _copy_package(tmp_path / "site")
+    script = textwrap.dedent("""
+        import sys, warnings
+        from pathlib import Path
+        warnings.simplefilter("always")
+        from airship_gym.model import kinematics          # defined: cached
+        p = Path(sys.argv[1]) / "airship_gym" / "integrators.py"
+        p.write_text(p.read_text() + "\\n# edited\\n")
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            from airship_gym import integrators          # defined after the edit
+        print(type(kinematics.add_wrench._cache).__name__,
+              type(integrators.rk4_combine._cache).__name__,
+              sum("changed while this process ran" in str(x.message) for x in w))
+    """)
+    r = _run(script, _env(site, AIRSHIP_GYM_CACHE=str(tmp_path / "cache")), site, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["FunctionCache", "NullCache", "1"]
+
+
 def test_no_writable_cache_compiles_in_memory(monkeypatch):
     """With no writable folder anywhere the function is compiled without a disk cache."""
     from airship_gym import _jit
