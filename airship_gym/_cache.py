@@ -20,6 +20,7 @@ from __future__ import annotations
 import functools
 import os
 import stat
+import sys
 import tempfile
 import warnings
 from pathlib import Path
@@ -130,8 +131,6 @@ def import_capytaine():
     ``~/.cache/capytaine``) when it is imported, and fails on a read-only home. When the user
     has not chosen a folder and that default cannot be written, ``CAPYTAINE_CACHE_DIR`` is set
     to ``capytaine/`` of the writable cache root (or, with none, a fresh temporary folder)."""
-    import sys
-
     if "capytaine" not in sys.modules and "CAPYTAINE_CACHE_DIR" not in os.environ:
         xdg = os.environ.get("XDG_CACHE_HOME", "").strip()
         default = Path(xdg or os.path.expanduser("~/.cache")) / "capytaine"

@@ -69,7 +69,7 @@ def _package_imports(path: Path) -> tuple[set[Path], bool]:
     """Package files imported by ``path``, and whether it imports numba or this module."""
     tree = ast.parse(path.read_bytes(), filename=str(path))
     rel = path.relative_to(_PKG.parent).with_suffix("")
-    pkg_parts = list(rel.parts[:-1]) if rel.name != "__init__" else list(rel.parts[:-1])
+    pkg_parts = list(rel.parts[:-1])          # the package of a module and of an __init__
     out: set[Path] = set()
     compiled = False
     for node in ast.walk(tree):

@@ -170,8 +170,7 @@ class EnvConfig:
         out["n_sensors"] = _int("n_sensors", d.get("n_sensors", 4), 1, MAX_SENSORS)
         out["load_limit"] = _real("load_limit", d.get("load_limit", 0.7), 0.0, 1.0, lo_open=True)
         w = d.get("wind_ned", (0.0, 0.0, 0.0))
-        if isinstance(w, str | bytes) or not isinstance(w, Sequence | Mapping) and \
-                not hasattr(w, "__len__"):
+        if isinstance(w, str | bytes | Mapping) or not hasattr(w, "__len__"):
             raise TypeError(f"wind_ned must be 3 numbers (north, east, down) [m/s], got {w!r}")
         w = tuple(w)
         if len(w) != 3:

@@ -130,6 +130,17 @@ def randomised_constants(c, et: float, mass: float, rho: float):
     return c.replace(**f)
 
 
+def _checked_history(num: int, steps: int) -> int:
+    """``steps``, if the error histories of ``num`` airships over that many steps (24 bytes a
+    step each) fit in ``MAX_HISTORY_BYTES``."""
+    size = num * (steps + 1) * 24
+    if size > MAX_HISTORY_BYTES:
+        raise ValueError(f"{num} airships x {steps} steps would keep {size / 2**30:.1f} GiB of "
+                         f"error history (limit {MAX_HISTORY_BYTES / 2**30:g} GiB): shorten the "
+                         "episodes or use fewer airships")
+    return steps
+
+
 def _wrap(a):
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
@@ -144,18 +155,13 @@ class AirshipCore:
         :meth:`EnvConfig.from_kwargs`)."""
         if task not in TASKS:
             raise ValueError(f"unknown task {task!r}; known: {sorted(TASKS)}")
-        cfg = config if config is not None else EnvConfig.from_kwargs(**kwargs)
         if config is not None and kwargs:
             raise TypeError("give either config or environment kwargs, not both")
+        cfg = config if config is not None else EnvConfig.from_kwargs(**kwargs)
         self.config = cfg
         self.task = TASKS[task]
         self.num = int(num)
-        self.max_steps = cfg.steps
-        if self.num * (self.max_steps + 1) * 24 > MAX_HISTORY_BYTES:
-            raise ValueError(f"{self.num} airships x {self.max_steps} steps would keep "
-                             f"{self.num * (self.max_steps + 1) * 24 / 2**30:.1f} GiB of error "
-                             f"history (limit {MAX_HISTORY_BYTES / 2**30:g} GiB): shorten the "
-                             "episodes or use fewer airships")
+        self.max_steps = _checked_history(self.num, cfg.steps)
         variant, elastic_obs, n_sensors = cfg.variant, cfg.elastic_obs, cfg.n_sensors
         self.airship, c0, self.loads, self.drawing = _model(cfg.ship, variant, cfg.n_modes)
         if n_sensors > self.loads.eps.size:
@@ -269,6 +275,12 @@ class AirshipCore:
         self._started = np.zeros(B, dtype=bool)    # reset at least once
         self._all_started = False
         self._a_shape = (B, self.n_act)
+        # shapes also taken (reshaped): one airship's (n,), one action channel's (B,)
+        self._a_shapes = {self._a_shape}
+        if B == 1:
+            self._a_shapes |= {(self.n_act,)} | ({()} if self.n_act == 1 else set())
+        if self.n_act == 1:
+            self._a_shapes.add((B,))
         env_ = ENVELOPE
         self._envelope = np.array([env_["roll"], env_["pitch"], *env_["airspeed"],
                                    START_ALTITUDE, env_["altitude_band"]])
@@ -292,10 +304,7 @@ class AirshipCore:
         n = episode_steps(None, 1.0 / self.T, n)
         if n == self.max_steps:
             return
-        if self.num * (n + 1) * 24 > MAX_HISTORY_BYTES:
-            raise ValueError(f"max_episode_steps={n} for {self.num} airships exceeds the "
-                             f"{MAX_HISTORY_BYTES / 2**30:g} GiB error-history limit")
-        self.max_steps = n
+        self.max_steps = _checked_history(self.num, n)
         self.err_hist = np.zeros((self.num, n + 1, 3))
         self._started[:] = False
         self._all_started = False
@@ -453,6 +462,23 @@ class AirshipCore:
         return self.obs.copy() if rows is None else self.obs[rows]
 
     # ------------------------------------------------------------------ step
+    def as_actions(self, actions) -> np.ndarray:
+        """``actions`` as the (B, n_act) float64 array the kernels take; one airship's (n,)
+        and one channel's (B,) are reshaped. A wrong shape or a non-numeric dtype raises,
+        naming the expected shape and channels (values are checked by the kernel)."""
+        B = self.num
+        a = np.asarray(actions)
+        if a.shape != self._a_shape:
+            if a.shape not in self._a_shapes:
+                n = self.n_act
+                want = f"({n},)" if B == 1 else f"({B}, {n})"
+                raise ValueError(f"{'action' if B == 1 else 'actions'} must have shape {want} "
+                                 f"({', '.join(self.act_names)}), got shape {a.shape}")
+            a = a.reshape(self._a_shape)
+        if a.dtype.kind not in "iuf":
+            raise TypeError(f"actions must be real numbers, got dtype {a.dtype}")
+        return np.ascontiguousarray(a, dtype=np.float64)
+
     def advance(self, actions, mask=None):
         """Advance the rows of ``mask`` (default: all) one control step; ``actions``
         (B, n_act) (rows outside the mask are ignored). Afterwards ``reward``, ``status``
@@ -461,14 +487,7 @@ class AirshipCore:
         mask = self._all_mask if mask is None else mask
         if not self._all_started and not self._started[mask].all():
             raise RuntimeError("step() before reset(): call reset() to start an episode first")
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != self._a_shape:
-            if a.size != B * self.n_act:
-                raise ValueError(f"action must have {self.n_act} entries per airship "
-                                 f"({', '.join(self.act_names)}), got shape {a.shape}")
-            a = a.reshape(self._a_shape)
-        if not a.flags.c_contiguous:
-            a = np.ascontiguousarray(a)
+        a = self.as_actions(actions)
         adv = kernels.advance if B == 1 else kernels.advance_parallel
         self._ok[:] = True
         code = adv(self.X, self.U, self.GEN, self.WIND, self._pk(), mask, a, self._active_idx,

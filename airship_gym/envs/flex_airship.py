@@ -176,8 +176,8 @@ class FlexAirshipEnv(gym.Env):
 
     @spec.setter
     def spec(self, value):
-        if value is not None and value.max_episode_steps is None:
-            value = copy.copy(value)
+        if value is not None:
+            value = copy.copy(value)           # its max_episode_steps follows the env's
             value.max_episode_steps = self.core.max_steps
         self._spec = value
 
@@ -191,6 +191,8 @@ class FlexAirshipEnv(gym.Env):
             cfg = self.core.config
             self.core.set_max_steps(episode_steps(cfg.episode_seconds, cfg.control_rate,
                                                   min(limits)))
+            if self._spec is not None:
+                self._spec.max_episode_steps = self.core.max_steps
 
     @property
     def max_episode_steps(self) -> int:
@@ -216,11 +218,6 @@ class FlexAirshipEnv(gym.Env):
 
     def step(self, action):
         core = self.core
-        a = np.asarray(action)
-        if a.shape not in ((core.n_act,), (1, core.n_act)) and not (a.ndim == 0
-                                                                  and core.n_act == 1):
-            raise ValueError(f"action must have shape ({core.n_act},) "
-                             f"({', '.join(core.act_names)}), got shape {a.shape}")
         core.advance(action)
         status = int(core.status[0])
         info = core.info_row(0)

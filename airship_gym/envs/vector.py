@@ -79,7 +79,7 @@ class FlexAirshipVectorEnv(VectorEnv):
     @spec.setter
     def spec(self, value):
         if value is not None:
-            value = copy.deepcopy(value)
+            value = copy.copy(value)
             value.max_episode_steps = self.core.max_steps
         self._spec = value
 
@@ -110,17 +110,7 @@ class FlexAirshipVectorEnv(VectorEnv):
 
     def step(self, actions):
         B = self.num_envs
-        n = self.core.n_act
-        actions = np.asarray(actions)
-        if actions.shape == (B,) and n == 1:
-            actions = actions[:, None]
-        if actions.shape != (B, n):
-            raise ValueError(f"actions must have shape ({B}, {n}) (num_envs, "
-                             f"{', '.join(self.core.act_names)}), got shape {actions.shape}")
-        if not np.issubdtype(actions.dtype, np.number) or np.issubdtype(actions.dtype,
-                                                                        np.complexfloating):
-            raise TypeError(f"actions must be real numbers, got dtype {actions.dtype}")
-        actions = actions.astype(float, copy=False)
+        actions = self.core.as_actions(actions)     # checked before any row is reset
         reset_rows = np.flatnonzero(self._pending)
         if reset_rows.size:          # next-step autoreset
             self.core.reset_rows(reset_rows, [self._rngs[i] for i in reset_rows])

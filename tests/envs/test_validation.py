@@ -146,6 +146,19 @@ def test_vector_seeds_and_action_shapes():
         env.step(np.zeros(4))
     with pytest.raises(ValueError, match="finite"):
         env.step(np.full((2, 1), np.nan))
+    with pytest.raises(TypeError, match="real numbers"):      # was numpy's float() error
+        env.step(np.array([["up"], ["down"]]))
+    env.step(np.zeros(2))                      # one channel: (num_envs,) is taken
+
+
+def test_single_env_action_shapes():
+    env = gym.make(ID)
+    env.reset(seed=0)
+    for ok in (np.zeros(1), np.zeros((1, 1)), np.float32(0.0)):   # one channel
+        env.step(ok)
+    with pytest.raises(ValueError, match=r"must have shape \(1,\) \(thrust\), got shape "
+                                         r"\(2,\)"):
+        env.step(np.zeros(2))
 
 
 # ------------------------------------------------------------------ property-based
