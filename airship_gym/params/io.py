@@ -32,7 +32,8 @@ from airship_gym.params.schema import (
     Thruster,
 )
 
-__all__ = ["AirshipFileError", "load_airship", "shipped_airships", "airship_from_dict"]
+__all__ = ["AirshipFileError", "load_airship", "shipped_airships", "airship_from_dict",
+           "parameter_value", "replace_value"]
 
 _SEGMENT_ONLY = ("start", "end", "y", "z")
 
@@ -103,7 +104,7 @@ def airship_from_dict(raw: dict[str, Any], label: str = "<dict>") -> Airship:
         "fins": Fins,
         "actuators": Actuators,
     }
-    known = set(top) | {"thrusters", "mass"}
+    known = set(top) | {"thrusters", "mass", "uncertainty"}
     for key in tables:
         if key not in known:
             err.fail(f"unknown table [{key}] (expected one of {sorted(known)})")
@@ -139,7 +140,88 @@ def airship_from_dict(raw: dict[str, Any], label: str = "<dict>") -> Airship:
     parts["mass_components"] = tuple(comps)
     ship = Airship(**parts, source=label)
     _check_physics(ship, err)
+    if "uncertainty" in tables:
+        ship = dataclasses.replace(ship, uncertainty=_uncertainty(ship, tables["uncertainty"], err))
     return ship
+
+
+# ---- parameter paths: "aerodynamics.fin_lift_slope_3d", "thrusters[0].z", "mass[2].mass" -----
+
+def _locate(ship: Airship, path: str):
+    """(parent object, field name, field) of a numeric scalar parameter, or a ValueError."""
+    head, _, name = path.rpartition(".")
+    obj: Any = None
+    if "[" in head and head.endswith("]"):
+        table, _, idx = head[:-1].partition("[")
+        seq = {"thrusters": ship.thrusters, "mass": ship.mass_components}.get(table)
+        if seq is None or not idx.isdigit() or int(idx) >= len(seq):
+            raise ValueError(f"no entry {head!r}")
+        obj = seq[int(idx)]
+    elif head in {"environment", "hull", "structure", "aerodynamics", "fins", "actuators"}:
+        obj = getattr(ship, head)
+    if obj is None:
+        raise ValueError(f"{path!r} is not a parameter path (section.key, thrusters[i].key or "
+                         "mass[i].key)")
+    fields = {f.name: f for f in dataclasses.fields(obj)}
+    f = fields.get(name)
+    if f is None or get_type_hints(type(obj))[name] is not float:
+        raise ValueError(f"{path!r} is not a numeric parameter")
+    return obj, name, f
+
+
+def parameter_value(ship: Airship, path: str) -> float:
+    """The value of the numeric parameter at ``path`` (e.g. ``"fins.semispan"``)."""
+    obj, name, _ = _locate(ship, path)
+    return float(getattr(obj, name))
+
+
+def replace_value(ship: Airship, path: str, value: float) -> Airship:
+    """A copy of ``ship`` with the parameter at ``path`` set to ``value``, validated like a file
+    (bounds and cross-field checks; :class:`AirshipFileError` if the result is not physical)."""
+    err = _Errors(f"{ship.source or '<airship>'} with {path} = {value!r}")
+    try:
+        obj, name, f = _locate(ship, path)
+    except ValueError as e:
+        err.fail(str(e))
+    new = dataclasses.replace(obj, **{name: _number(value, f.metadata, path, err)})
+    head = path.rpartition(".")[0]
+    if head.startswith("thrusters["):
+        i = int(head[10:-1])
+        out = dataclasses.replace(ship, thrusters=(*ship.thrusters[:i], new,
+                                                   *ship.thrusters[i + 1:]))
+    elif head.startswith("mass["):
+        i = int(head[5:-1])
+        out = dataclasses.replace(ship, mass_components=(
+            *ship.mass_components[:i], new, *ship.mass_components[i + 1:]))
+    else:
+        out = dataclasses.replace(ship, **{head: new})
+    _check_physics(out, err)
+    return out
+
+
+def _uncertainty(ship: Airship, table: Any, err: _Errors) -> tuple[tuple[str, float, float], ...]:
+    """The optional ``[uncertainty]`` table: ``"path" = [low, high]`` per uncertain input, each
+    range within the parameter's bounds and containing the file's value."""
+    if not isinstance(table, dict):
+        err.fail(f"[uncertainty] must be a table, got {table!r}")
+    out = []
+    for path, rng in table.items():
+        key = f"uncertainty.{path!r}"
+        try:
+            _, _, f = _locate(ship, path)
+        except ValueError as e:
+            err.fail(f"{key}: {e}")
+        if not isinstance(rng, list) or len(rng) != 2:
+            err.fail(f"{key} must be [low, high], got {rng!r}")
+        lo, hi = (_number(x, f.metadata, f"{key}[{i}]", err) for i, x in enumerate(rng))
+        v = parameter_value(ship, path)
+        if not lo < hi:
+            err.fail(f"{key}: need low < high, got [{lo:g}, {hi:g}]")
+        if not lo <= v <= hi:
+            err.fail(f"{key}: the range [{lo:g}, {hi:g}] does not contain the file's value "
+                     f"{v:g}")
+        out.append((str(path), lo, hi))
+    return tuple(out)
 
 
 def _table(tables: dict, key: str, err: _Errors) -> dict:

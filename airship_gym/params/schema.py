@@ -146,6 +146,10 @@ class Fins:
                            doc="c_f: control-surface chord at the trailing edge")
     # [bound] beyond ~45 deg a flap is stalled and the linear fin model (Eq. 25) meaningless
     max_deflection_deg: float = _f("deg", gt=0.0, le=45.0)
+    # [bound] 0 leaves the fins out of the potential flow; 1 is the ideal strip value (the strip
+    # sum of fin pairs already ignores the pairs' interference, which only lowers it)
+    added_mass_efficiency: float = _f(
+        "-", ge=0.0, le=1.0, doc="eta_f, fraction of the strip-theory fin added mass in M_rr")
 
 
 @dataclass(frozen=True)
@@ -218,6 +222,10 @@ class Airship:
     mass_components: tuple[MassComponent, ...]
     actuators: Actuators
     source: str = field(default="", metadata={"internal": True})
+    # optional [uncertainty] table: (path, low, high) per uncertain input, e.g.
+    # ("aerodynamics.fin_lift_slope_3d", 2.2, 3.4); paths as in the loader's error messages
+    uncertainty: tuple[tuple[str, float, float], ...] = field(
+        default=(), metadata={"internal": True})
 
     @property
     def total_mass(self) -> float:
