@@ -25,7 +25,7 @@ def test_modes_json_keys(capsys):
     assert main(["modes", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert set(out) == {"vacuum_rad_s", "in_air_rad_s", "M33", "M_qq", "mass_kg", "cg_m",
-                        "inertia_kg_m2"}
+                        "inertia_kg_m2", "M_rr", "M_rr_fins"}
     assert len(out["vacuum_rad_s"]) == 2 and out["vacuum_rad_s"][0] < out["vacuum_rad_s"][1]
     assert len(out["in_air_rad_s"]) == 2
     assert all(a < v for a, v in zip(out["in_air_rad_s"], out["vacuum_rad_s"], strict=True))

@@ -12,7 +12,12 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg as sla
 
-from airship_gym.model.added_mass import AddedMass, added_mass, spheroid_added_mass
+from airship_gym.model.added_mass import (
+    AddedMass,
+    added_mass,
+    fin_added_mass,
+    spheroid_added_mass,
+)
 from airship_gym.model.geometry import Geometry
 from airship_gym.model.structure import (
     BeamModes,
@@ -42,8 +47,10 @@ class ModalSummary:
     in_air: np.ndarray
 
     def to_dict(self) -> dict:
-        """The ``airship-gym modes --json`` object (exactly the keys of the issue's contract)."""
+        """The ``airship-gym modes --json`` object: the keys of issue 2's contract, and the rigid
+        added mass M_rr (hull + fins, as the model uses it) with its fin part (issue 14)."""
         c = self.cloud
+        fins = fin_added_mass(self.geometry)
         return {
             "vacuum_rad_s": [float(w) for w in self.modes.omega],
             "in_air_rad_s": [float(w) for w in self.in_air],
@@ -52,6 +59,8 @@ class ModalSummary:
             "mass_kg": c.total,
             "cg_m": c.cg.tolist(),
             "inertia_kg_m2": c.inertia().tolist(),
+            "M_rr": (self.added.M_rr + fins).tolist(),
+            "M_rr_fins": fins.tolist(),
         }
 
 

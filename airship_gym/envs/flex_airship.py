@@ -142,14 +142,18 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    | domain_randomisation | False | True or a dict of ranges: "
             + ", ".join(f"{k} {v[0]:g}-{v[1]:g}" for k, v in DOMAIN_RANDOMISATION.items())
             + " |", "    | render_mode | None | \"rgb_array\" or \"human\" |", ""]
-    hist = ["    ## Version History\n", "    * v0: initial version (airship_gym 0.1).\n"]
+    hist = ["    ## Version History\n",
+            "    * v1: fins' added mass in M_rr (Li & Nahon's approach, [7]) and the joint hull and\n"
+            "      mass calibration of issue 14 (``skyship500.toml``).\n",
+            "    * v0: initial version (airship_gym 0.1): the same code with ``ship=\"skyship500_v0\"``\n"
+            "      (stand-in hull, mass-only fit, no fin added mass); the published baselines.\n"]
     return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs, *rew,
                       *start, *end, *args, *hist])
 
 
 class FlexAirshipEnv(gym.Env):
     TASK = "full"
-    ID = "FlexAirship-v0"
+    ID = "FlexAirship-v1"
     SUMMARY = ("Track commanded changes of airspeed, altitude and heading with elevator, rudder, "
                "thrust and thrust vectoring, while keeping the hull's bending loads low.")
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": RENDER_FPS}
@@ -272,27 +276,27 @@ def _time_limits_around(env: gym.Env) -> list[int]:
 
 class FlexAirshipPitchEnv(FlexAirshipEnv):
     TASK = "pitch"
-    ID = "FlexAirshipPitch-v0"
+    ID = "FlexAirshipPitch-v1"
     SUMMARY = ("Track a commanded altitude change and hold airspeed with elevator and thrust "
                "(longitudinal plane only), keeping bending loads low.")
 
 
 class FlexAirshipHeadingEnv(FlexAirshipEnv):
     TASK = "heading"
-    ID = "FlexAirshipHeading-v0"
+    ID = "FlexAirshipHeading-v1"
     SUMMARY = ("Turn to a commanded heading with the rudder alone (elevator and thrust held "
                "at trim), keeping bending loads low.")
 
 
 class FlexAirshipSpeedEnv(FlexAirshipEnv):
     TASK = "speed"
-    ID = "FlexAirshipSpeed-v0"
+    ID = "FlexAirshipSpeed-v1"
     SUMMARY = "Track a commanded airspeed change with thrust alone (surfaces held at trim)."
 
 
 class FlexAirshipGustEnv(FlexAirshipEnv):
     TASK = "gust"
-    ID = "FlexAirshipGust-v0"
+    ID = "FlexAirshipGust-v1"
     SUMMARY = ("Hold airspeed, altitude and heading through Dryden turbulence and a discrete "
                "gust while minimising hull bending (gust-load alleviation).")
 

@@ -16,8 +16,14 @@ Sec. III.A. Capytaine returns the generalised added-mass matrix
 ``A_ij = rho int_S Phi_j (dof_i . n) dS``, which for this Neumann problem is symmetric and equals
 the Table 1 definition; the blocks are read off it. The paper used the analytic solution for an
 ellipsoid of revolution; the BEM solves the actual hull profile (and the ellipsoid as a check
-against Lamb's k-factors, ``tests/model/test_added_mass.py``). Fins are not in the potential-flow
-model, as in the paper.
+against Lamb's k-factors, ``tests/model/test_added_mass.py``).
+
+Fins: the paper computes M_rr "with the approach discussed in [7]" (Li & Nahon 2007), which adds
+the fins' added mass to the hull's. :func:`fin_added_mass` does so by strip theory of the
+fin-hull cross-section (the 2-D circle with a fin pair) and the model adds it to the BEM's M_rr
+(``constants.build``). The fins are in M_rr only: the elastic blocks (M_rq, M_qq, M_rs, M_qs,
+M_ss) stay hull-only, as in the paper, whose Table 1 defines them by integrals over the hull
+surface S and whose M_qq (Sec. IV.B) the calibration targets.
 
 Mesh: rings at stations eps = L (1 - cos t)/2 (clustered at the nose and tail, where the
 profile curves fastest), ``n_theta`` panels round each ring. Constant-panel BEM converges at
@@ -59,7 +65,7 @@ from airship_gym.model.geometry import Geometry, lamb_k_factors
 from airship_gym.model.structure import BeamModes, shape_directions
 
 __all__ = ["AddedMass", "added_mass", "spheroid_added_mass", "hull_mesh_rings", "strip_theory_qq",
-           "lamb_rigid_added_mass"]
+           "lamb_rigid_added_mass", "fin_added_mass", "fin_section_added_mass", "fin_outer_span"]
 
 DEFAULT_MESH = (80, 48)  # (rings, panels per ring); see scripts/convergence.py
 _CACHE_SUB = "added_mass"       # sub-folder of the cache root (airship_gym._cache)
@@ -365,6 +371,94 @@ def lamb_rigid_added_mass(geom: Geometry) -> np.ndarray:
     m0 = rho * geom.volume
     I0 = m0 * (a * a + b * b) / 5.0
     return np.diag([k1 * m0, k2 * m0, k2 * m0, 0.0, kp * I0, kp * I0])
+
+
+def fin_section_added_mass(R, s, rho: float = 1.0):
+    """2-D added mass per unit length of a circle of radius R with a fin pair to span s, for
+    motion normal to the pair, minus the circle's own: ``(m_pair, I_pair)`` [kg/m, kg m].
+
+    Translation (Bryson 1954; Nielsen, *Missile Aerodynamics*, the circle-plate section mapped
+    to a flat plate of half-width s + R^2/s)::
+
+        m'(circle + pair) = rho pi (s^2 - R^2 + R^4/s^2),   so   m_pair = rho pi (s - R^2/s)^2
+
+    which is rho pi s^2 for a bare flat plate (R = 0, Lamb Sec. 71) and 0 at s = R.
+    Roll about the axis: ``I_pair = rho pi (s^4 - R^4)/8`` [E], the flat plate's exact
+    rho pi s^4/8 (Lamb Sec. 72) with the part inside the hull removed; exact at R = 0, zero at
+    s = R. (No closed form for the circle with fins in roll was at hand; the estimate is bounded
+    by the bare plate.)
+    """
+    R = np.asarray(R, dtype=float)
+    s = np.asarray(s, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        m = np.where(s > R, rho * np.pi * (s - R * R / np.where(s > 0, s, 1.0)) ** 2, 0.0)
+    I = np.where(s > R, rho * np.pi * (s ** 4 - R ** 4) / 8.0, 0.0)
+    return m, I
+
+
+def fin_outer_span(geom: Geometry, eps):
+    """Distance s(eps) [m] from the centreline to the outer edge of one fin's planform at the
+    stations ``eps`` (the leading edge, the tip chord or the trailing edge, whichever bounds the
+    trapezoid there), and the hull radius R(eps) where the root is; 0 outside the fin."""
+    f = geom.fins
+    b = f.params.semispan
+    e = np.asarray(eps, dtype=float)
+    R = geom.hull.radius(e)
+
+    def edge(e0, e1):          # straight edge from the root point at e0 to the tip point at e1
+        r0 = float(geom.hull.radius(e0))
+        if e1 == e0:
+            return np.where(e == e0, b, -np.inf)
+        t = (e - e0) / (e1 - e0)
+        return np.where((t >= 0) & (t <= 1), r0 + t * (b - r0), -np.inf)
+
+    out = np.maximum(edge(f.root_le, f.tip_le), edge(f.root_te, f.tip_te))
+    out = np.where((e >= f.tip_le) & (e <= f.tip_te), b, out)
+    on_root = (e >= f.root_le) & (e <= f.root_te)
+    out = np.where(on_root, np.maximum(out, R), out)
+    return np.where(np.isfinite(out), out, 0.0)
+
+
+def fin_added_mass(geom: Geometry, n_gauss: int = 24) -> np.ndarray:
+    """Fins' added mass for the rigid motions by strip theory, (6, 6) at the c.v., body frame.
+
+    Follows Li & Nahon [7], who add the fins' added mass to the hull's (the paper's M_rr, Sec.
+    III.A). At each station eps of the fins, fin k (normal n_k = [0, cos phi_k, -sin phi_k])
+    carries half the pair increment of :func:`fin_section_added_mass`, so that a fin pair gives
+    m_pair n n^T in the cross-section plane: a + tail adds m_pair to sway and heave, and so does
+    an X tail (two crossed pairs at 45 deg: n1 n1^T + n2 n2^T = 1). The interference between
+    the pairs and the tip relief are not in the strips; ``fins.added_mass_efficiency`` (eta_f,
+    [E]) scales the whole. The section at body x = x(eps) moves with v + r x (sideways), w - q x
+    (down) and rolls with p, so with B(x) = [[0, 1, 0, 0, 0, x], [0, 0, 1, 0, -x, 0]]::
+
+        M_rr,fin = eta_f int [ B^T (sum_k m_pair/2 n_k n_k^T) B + e4 e4^T sum_k I_pair/2 ] deps
+
+    i.e. M22, M33 = int m', M26 = int m' x, M35 = -int m' x, M55, M66 = int m' x^2, M44 =
+    int I', by Gauss-Legendre quadrature over the fin stations, split at the planform corners.
+    A stations where a raked tip overhangs the root has no hull inside; it is left out (the
+    shipped fins have none).
+    """
+    f = geom.fins
+    eta = geom.ship.fins.added_mass_efficiency
+    out = np.zeros((6, 6))
+    if f.n_fins == 0 or eta == 0.0:
+        return out
+    rho = geom.ship.environment.air_density
+    g, w = np.polynomial.legendre.leggauss(n_gauss)
+    cuts = sorted({f.root_le, f.root_te, *[e for e in (f.tip_le, f.tip_te)
+                                           if f.root_le < e < f.root_te]})
+    eps = np.concatenate([0.5 * (b - a) * g + 0.5 * (a + b) for a, b in zip(cuts, cuts[1:])])
+    wts = np.concatenate([0.5 * (b - a) * w for a, b in zip(cuts, cuts[1:])])
+    m_pair, I_pair = fin_section_added_mass(geom.hull.radius(eps), fin_outer_span(geom, eps), rho)
+    nyz = f.normal[:, 1:]                                    # (n_fins, 2)
+    T = 0.5 * nyz.T @ nyz                                    # sum_k n_k n_k^T / 2, (2, 2)
+    x = geom.x_of(eps)
+    B = np.zeros((eps.size, 2, 6))
+    B[:, 0, 1], B[:, 0, 5] = 1.0, x
+    B[:, 1, 2], B[:, 1, 4] = 1.0, -x
+    out += np.einsum("n,nai,ab,nbj->ij", wts * m_pair, B, T, B)
+    out[3, 3] += 0.5 * f.n_fins * float(wts @ I_pair)
+    return eta * out
 
 
 def strip_theory_qq(geom: Geometry, modes: BeamModes) -> np.ndarray:

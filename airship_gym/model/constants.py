@@ -17,7 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from airship_gym.model.added_mass import added_mass, spheroid_added_mass
+from airship_gym.model.added_mass import added_mass, fin_added_mass, spheroid_added_mass
 from airship_gym.model.geometry import Geometry
 from airship_gym.model.packed import pack
 from airship_gym.model.structure import beam_modes, mass_cloud, modal_integrals
@@ -55,7 +55,7 @@ class ModelConstants(NamedTuple):
     M33: np.ndarray         # (2N, 2N)
     K: np.ndarray           # (2N, 2N) Eq. (4)
     ### Added mass (Table 1)
-    M_rr: np.ndarray        # (6, 6)
+    M_rr: np.ndarray        # (6, 6) hull (BEM or spheroid) + fins (strip theory, [7])
     M_rq: np.ndarray        # (6, 2N)
     M_qq: np.ndarray        # (2N, 2N)
     M_rs: np.ndarray        # (6, 2N)
@@ -196,12 +196,12 @@ def build(ship: Airship | str = "skyship500", variant: str = "flexible", n_modes
         S0=m * cloud.cg, J0=J0, P=arr(ints.p), A=arr(A), J1=arr(J1), E=arr(E), H0=arr(ints.h),
         C=arr(ints.psi_cross), G=arr(ints.G), d=arr(ints.direction), M33=arr(ints.M33),
         K=arr(ints.K),
-        M_rr=arr(am.M_rr), M_rq=arr(am.M_rq), M_qq=arr(am.M_qq), M_rs=arr(am.M_rs),
+        M_rr=arr(am.M_rr + fin_added_mass(geom)), M_rq=arr(am.M_rq), M_qq=arr(am.M_qq), M_rs=arr(am.M_rs),
         M_qs=arr(am.M_qs), M_ss=arr(am.M_ss),
         I_AS=arr(ints.I_AS),
         xv=geom.x_of(ev), wv=st.w[visc], dSv=hull.area_slope(ev), Rv=hull.radius(ev),
         psiv=arr(modes.psi(ev)), dpsiv=arr(modes.psi(ev, deriv=1, wrt="x")),
-        k21=float((am.M_rr[1, 1] - am.M_rr[0, 0]) / (rho * V)),
+        k21=float((am.M_rr[1, 1] - am.M_rr[0, 0]) / (rho * V)),   # hull only (Eq. 21)
         etaCDC=a.crossflow_efficiency * a.crossflow_drag_coefficient,
         nF=arr(fins.normal).reshape(-1, 3), rc4=geom.fin_quarter_chord_positions().reshape(-1, 3),
         psic4=modes.psi([e_c4])[:, 0], dpsic4=modes.psi([e_c4], deriv=1, wrt="x")[:, 0],

@@ -10,10 +10,11 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.env_match import check_environments_match
 
 import airship_gym  # noqa: F401  (registers the ids)
-from airship_gym.envs import ENV_IDS
+from airship_gym.envs import ENV_IDS, LEGACY_ENV_IDS
 
-SIZES = {"FlexAirship-v0": 4, "FlexAirshipPitch-v0": 2, "FlexAirshipHeading-v0": 1,
-         "FlexAirshipSpeed-v0": 1, "FlexAirshipGust-v0": 3}
+_SIZES = {"FlexAirship": 4, "FlexAirshipPitch": 2, "FlexAirshipHeading": 1,
+          "FlexAirshipSpeed": 1, "FlexAirshipGust": 3}
+SIZES = {f"{k}-{v}": n for k, n in _SIZES.items() for v in ("v0", "v1")}
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
@@ -28,6 +29,27 @@ def test_gymnasium_check_env_with_render(env_id):
     assert env.spec.max_episode_steps == 600
     assert env.metadata["render_fps"] > 0
     env.close()
+
+
+def test_versions_v1_current_v0_the_published_physics():
+    """A changed dynamics is a new version: -v1 (issue 14: fins in M_rr, the joint calibration)
+    is the current airship file; -v0 keeps the issue 2-13 physics through skyship500_v0, in
+    gymnasium.make and make_vec alike; an explicit ``ship`` still wins."""
+    assert all(i.endswith("-v1") for i in ENV_IDS)
+    assert LEGACY_ENV_IDS == tuple(i.replace("-v1", "-v0") for i in ENV_IDS)
+    for v1, v0 in zip(ENV_IDS, LEGACY_ENV_IDS, strict=True):
+        assert gym.spec(v1).kwargs == {} and gym.spec(v0).kwargs == {"ship": "skyship500_v0"}
+    e0, e1 = gym.make("FlexAirshipPitch-v0"), gym.make("FlexAirshipPitch-v1")
+    assert e0.unwrapped.core.config.ship == "skyship500_v0"
+    assert e1.unwrapped.core.config.ship == "skyship500"
+    assert e1.unwrapped.core.c0.M_rr[2, 2] > e0.unwrapped.core.c0.M_rr[2, 2]   # the fins
+    assert "v1: fins' added mass" in type(e1.unwrapped).__doc__
+    vec = gym.make_vec("FlexAirshipPitch-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    assert vec.core.config.ship == "skyship500_v0"
+    assert gym.make("FlexAirshipPitch-v0", ship="skyship500").unwrapped.core.config.ship == \
+        "skyship500"
+    for e in (e0, e1, vec):
+        e.close()
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
