@@ -143,10 +143,11 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             + ", ".join(f"{k} {v[0]:g}-{v[1]:g}" for k, v in DOMAIN_RANDOMISATION.items())
             + " |", "    | render_mode | None | \"rgb_array\" or \"human\" |", ""]
     hist = ["    ## Version History\n",
-            "    * v1: fins' added mass in M_rr (Li & Nahon's approach, [7]) and the joint hull and\n"
-            "      mass calibration of issue 14 (``skyship500.toml``).\n",
-            "    * v0: initial version (airship_gym 0.1): the same code with ``ship=\"skyship500_v0\"``\n"
-            "      (stand-in hull, mass-only fit, no fin added mass); the published baselines.\n"]
+            "    * v1: fins' added mass in M_rr (Li & Nahon's approach, [7]) and the joint\n"
+            "      hull and mass calibration of issue 14 (``skyship500.toml``).\n",
+            "    * v0: initial version (airship_gym 0.1): the same code with\n"
+            "      ``ship=\"skyship500_v0\"`` (stand-in hull, mass-only fit, no fin added mass);\n"
+            "      the published baselines.\n"]
     return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs, *rew,
                       *start, *end, *args, *hist])
 

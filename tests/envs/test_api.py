@@ -36,7 +36,7 @@ def test_versions_v1_current_v0_the_published_physics():
     is the current airship file; -v0 keeps the issue 2-13 physics through skyship500_v0, in
     gymnasium.make and make_vec alike; an explicit ``ship`` still wins."""
     assert all(i.endswith("-v1") for i in ENV_IDS)
-    assert LEGACY_ENV_IDS == tuple(i.replace("-v1", "-v0") for i in ENV_IDS)
+    assert tuple(i.replace("-v1", "-v0") for i in ENV_IDS) == LEGACY_ENV_IDS
     for v1, v0 in zip(ENV_IDS, LEGACY_ENV_IDS, strict=True):
         assert gym.spec(v1).kwargs == {} and gym.spec(v0).kwargs == {"ship": "skyship500_v0"}
     e0, e1 = gym.make("FlexAirshipPitch-v0"), gym.make("FlexAirshipPitch-v1")

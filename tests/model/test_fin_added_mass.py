@@ -18,17 +18,18 @@ def test_section_formula_limits():
     """rho pi (s^2 - R^2 + R^4/s^2) minus the circle: the bare plate (Lamb Sec. 71: rho pi s^2),
     nothing at s = R, and the closed form at intermediate spans; roll of the bare plate is
     rho pi s^4 / 8 (Lamb Sec. 72)."""
-    m, I = am.fin_section_added_mass(0.0, 3.0, RHO)
-    assert m == pytest.approx(RHO * np.pi * 9.0) and I == pytest.approx(RHO * np.pi * 81.0 / 8)
-    m, I = am.fin_section_added_mass(2.0, 2.0, RHO)
-    assert m == 0.0 and I == 0.0
+    m, roll = am.fin_section_added_mass(0.0, 3.0, RHO)
+    assert m == pytest.approx(RHO * np.pi * 9.0)
+    assert roll == pytest.approx(RHO * np.pi * 81.0 / 8)
+    m, roll = am.fin_section_added_mass(2.0, 2.0, RHO)
+    assert m == 0.0 and roll == 0.0
     R, s = np.array([1.0, 2.0, 5.0]), np.array([1.5, 4.5, 14.13])
     m, _ = am.fin_section_added_mass(R, s, RHO)
     total = RHO * np.pi * (s**2 - R**2 + R**4 / s**2)
     np.testing.assert_allclose(m + RHO * np.pi * R**2, total, rtol=1e-14)
     # no fin outside the hull, no added mass
-    m, I = am.fin_section_added_mass(3.0, 2.0, RHO)
-    assert m == 0.0 and I == 0.0
+    m, roll = am.fin_section_added_mass(3.0, 2.0, RHO)
+    assert m == 0.0 and roll == 0.0
 
 
 @pytest.fixture(scope="module")
