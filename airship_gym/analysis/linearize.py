@@ -29,6 +29,7 @@ from airship_gym.model.state import euler_from_quat, quat_from_euler
 from airship_gym.sim import Simulator
 
 __all__ = ["LinearModel", "jacobians", "linearize", "linearize_at", "stability_state_names",
+           "QS_METHODS",
            "PLANES"]
 
 RIGID_STATES = ("phi", "theta", "u", "v", "w", "p", "q", "r")
@@ -180,6 +181,24 @@ class _StabilityRHS:
         return np.array(y)
 
 
+def _outputs_exact(xi0, n_u: int, with_angles: bool):
+    """C, D of :meth:`_StabilityRHS.outputs` differentiated analytically (the quasi-static
+    implicit route): the states, alpha = atan2(w, u), beta = asin(v / V)."""
+    n = xi0.size
+    C = np.eye(n)
+    if with_angles:
+        u, v, w = xi0[2], xi0[3], xi0[4]
+        V2 = u * u + v * v + w * w
+        V = np.sqrt(V2)
+        ca = np.zeros(n)
+        ca[2], ca[4] = -w / (u * u + w * w), u / (u * u + w * w)
+        cb = np.zeros(n)
+        k = 1.0 / (V * np.sqrt(max(1.0 - v * v / V2, 1e-300)))   # d asin(s)/ds / V
+        cb[2], cb[3], cb[4] = -k * v * u / V2, k * (1.0 - v * v / V2), -k * v * w / V2
+        C = np.vstack([C, ca, cb])
+    return C, np.zeros((C.shape[0], n_u))
+
+
 def default_steps(xi0, u0, rel: float = 1e-5):
     """Per-entry finite-difference steps: ``rel`` times a scale (1 rad for angles and rates,
     max(|u0|, 1) m/s for velocities, 1 for modal coordinates and rates, 1 N x max(|T|, 100)
@@ -191,8 +210,21 @@ def default_steps(xi0, u0, rel: float = 1e-5):
     return h_x, h_u
 
 
-def linearize(sim: Simulator, trim: Trim, rel_step: float = 1e-5) -> LinearModel:
-    """A, B, C, D of the module docstring about ``trim`` (any of the three variants)."""
+QS_METHODS = ("implicit", "newton")
+
+
+def linearize(sim: Simulator, trim: Trim, rel_step: float = 1e-5, qs_method: str = "implicit",
+              qs_reading=None) -> LinearModel:
+    """A, B, C, D of the module docstring about ``trim`` (any of the three variants).
+
+    Quasi-static variant only: ``qs_method="implicit"`` (default) linearises Eqs. (33)-(34)
+    with q_s solved once at the trim and the implicit-function theorem
+    (:mod:`analysis.quasi_static`); ``"newton"`` takes central differences of the compiled
+    model, which solves Eq. (34) by Newton's method in every evaluation (the default reading
+    only). ``qs_reading``: a name of ``quasi_static.READINGS`` or a ``QSReading`` (default:
+    the compiled model's reading)."""
+    if qs_method not in QS_METHODS:
+        raise ValueError(f"qs_method must be one of {QS_METHODS}, got {qs_method!r}")
     rhs = _StabilityRHS(sim, trim)
     names = stability_state_names(sim.c.N, rhs.flexible)
     xi0 = np.zeros(len(names))
@@ -202,9 +234,28 @@ def linearize(sim: Simulator, trim: Trim, rel_step: float = 1e-5) -> LinearModel
         xi0[8:] = trim.x[13:13 + 2 * rhs.n2]
     u0 = np.asarray(trim.u, dtype=float)
     h_x, h_u = default_steps(xi0, u0, rel_step)
-    A, B = jacobians(rhs, xi0, u0, h_x, h_u)
+    rd = None
+    if sim.c.variant == 2:
+        from airship_gym.analysis.quasi_static import implicit_jacobians, reading
+
+        rd = reading(qs_reading)
+        if qs_method == "newton" and not rd.is_default:
+            raise ValueError("qs_method='newton' runs the compiled model, which has the default "
+                             "reading only; use qs_method='implicit' for other readings")
+    elif qs_reading is not None:
+        raise ValueError("qs_reading applies to the quasi_static variant only")
     with_angles = float(np.linalg.norm(trim.x[7:10])) > 0.0
-    C, D = jacobians(lambda xi, u: rhs.outputs(xi, u, with_angles), xi0, u0, h_x, h_u)
+    if rd is not None and qs_method == "implicit":
+        try:
+            A, B, _ = implicit_jacobians(sim, trim, rd, h_x, h_u, rhs.euler0)
+        except (np.linalg.LinAlgError, RuntimeError):
+            # singular dR/dq or no static solution of Eq. (34): beyond a static divergence
+            A = np.full((len(names), len(names)), np.nan)
+            B = np.full((len(names), u0.size), np.nan)
+        C, D = _outputs_exact(xi0, u0.size, with_angles)
+    else:
+        A, B = jacobians(rhs, xi0, u0, h_x, h_u)
+        C, D = jacobians(lambda xi, u: rhs.outputs(xi, u, with_angles), xi0, u0, h_x, h_u)
     outputs = names + (["alpha", "beta"] if with_angles else [])
     if not (np.isfinite(A).all() and np.isfinite(B).all()):
         raise RuntimeError(f"linearisation at {trim.airspeed:g} m/s gave non-finite entries "
@@ -217,10 +268,12 @@ def linearize(sim: Simulator, trim: Trim, rel_step: float = 1e-5) -> LinearModel
 
 
 def linearize_at(airspeed: float, variant: str = "flexible", ship="skyship500",
-                 n_modes: int = 2, sim: Simulator | None = None, **build_kw) -> LinearModel:
+                 n_modes: int = 2, sim: Simulator | None = None, qs_method: str = "implicit",
+                 qs_reading=None, **build_kw) -> LinearModel:
     """Trim with the paper's generalised input (Sec. IV.C) at ``airspeed`` and linearise."""
     if sim is None:
         from airship_gym.model.constants import build
 
         sim = Simulator(build(ship, variant, n_modes, **build_kw))
-    return linearize(sim, trim_generalised(sim, airspeed))
+    return linearize(sim, trim_generalised(sim, airspeed), qs_method=qs_method,
+                     qs_reading=qs_reading)

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from airship_gym.analysis.linearize import PLANES, LinearModel, linearize
+from airship_gym.analysis.quasi_static import reading as qs_reading_of
 from airship_gym.analysis.trim import TrimError, trim_generalised
 from airship_gym.model.constants import build
 from airship_gym.model.dynamics import system_mass_matrix
@@ -377,11 +378,14 @@ def format_table(result: StabilityResult) -> str:
 
 
 def stability_sweep(variant: str = "flexible", speeds=None, ship="skyship500",
-                    n_modes: int = 2, constants=None, **build_kw) -> StabilityResult:
+                    n_modes: int = 2, constants=None, qs_method: str = "implicit",
+                    qs_reading=None, **build_kw) -> StabilityResult:
     """Eigenvalues of the linearised model at each speed (trim with the paper's generalised
     input, Sec. IV.C), per plane, labelled and tracked (module docstring). ``constants``: a
     ready :class:`ModelConstants` (e.g. ``c.replace(etaCDC=...)`` for sensitivity studies);
-    otherwise built from ``ship``, ``variant``, ``n_modes`` and ``build_kw``."""
+    otherwise built from ``ship``, ``variant``, ``n_modes`` and ``build_kw``. ``qs_method``,
+    ``qs_reading``: how the quasi-static variant is linearised and which reading of Sec. V.C
+    it uses (:func:`linearize.linearize`, :mod:`analysis.quasi_static`)."""
     import time
 
     t0 = time.perf_counter()
@@ -391,11 +395,18 @@ def stability_sweep(variant: str = "flexible", speeds=None, ship="skyship500",
     sim = Simulator(constants if constants is not None
                     else build(ship, variant, n_modes, **build_kw))
     variant = ("flexible", "rigid", "quasi_static")[sim.c.variant]
+    lin_kw = {"qs_method": qs_method, "qs_reading": qs_reading} if sim.c.variant == 2 else {}
+    trim_sim = sim
+    if sim.c.variant == 2 and not qs_reading_of(qs_reading).is_default:
+        # another reading's trim: the rigid-body state and inputs (the implicit route solves
+        # Eq. 34 and recomputes the generalised input itself); the compiled quasi-static model
+        # has the default reading, and its trim would fail beyond that reading's divergence
+        trim_sim = Simulator(sim.c.replace(variant=1))
     per_plane = {p: [] for p in PLANES}
     no_trim, coupling, weights, states = [], 0.0, {}, {}
     for v in speeds:
         try:
-            lin = linearize(sim, trim_generalised(sim, float(v)))
+            lin = linearize(sim, trim_generalised(trim_sim, float(v)), **lin_kw)
         except (TrimError, RuntimeError):
             no_trim.append(float(v))
             for p in PLANES:
@@ -421,7 +432,8 @@ def stability_sweep(variant: str = "flexible", speeds=None, ship="skyship500",
 
         def eig_at(v, p=p):
             try:
-                return np.linalg.eig(linearize(sim, trim_generalised(sim, v)).plane(p).A)
+                return np.linalg.eig(linearize(sim, trim_generalised(trim_sim, v),
+                                               **lin_kw).plane(p).A)
             except (TrimError, RuntimeError):
                 return None
 
