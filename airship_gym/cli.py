@@ -142,7 +142,8 @@ def _simulate(args) -> int:
 def _stability(args) -> int:
     from airship_gym.analysis.stability import format_table, plot_stability, stability_sweep
 
-    res = stability_sweep(args.model, args.speeds, args.airship, args.n_modes)
+    res = stability_sweep(args.model, args.speeds, args.airship, args.n_modes,
+                          qs_reading=args.qs_reading)
     if args.json:
         print(json.dumps(res.to_dict()))
     else:
@@ -272,6 +273,11 @@ def build_parser() -> argparse.ArgumentParser:
         st.set_defaults(func=fn, outputs=())
         if name == "stability":
             st.add_argument("--plot", metavar="DIR", help="write Figs. 14-20 style PNGs here")
+            from airship_gym.analysis.quasi_static import READINGS
+
+            st.add_argument("--qs-reading", choices=tuple(READINGS), default=None,
+                            help="reading of Sec. V.C for --model quasi_static (default "
+                                 "coupled; see analysis/quasi_static.py)")
             st.set_defaults(outputs=(("--plot", "plot", "dir"),))
         else:
             st.add_argument("--scales", default="0.02,0.05,0.1,0.2,0.3,0.5,0.7,1,1.5,2",

@@ -22,7 +22,10 @@ from airship_gym.analysis.stability import (
     stability_sweep,
 )
 
-__all__ = ["PAPER", "make_report", "paper_rows", "first_event"]
+__all__ = ["PAPER", "make_report", "paper_rows", "first_event", "linearisation_seconds"]
+
+# the second quasi-static sweep of the report: Eq. (34) read literally (analysis/quasi_static.py)
+LITERAL_READING = "eq34_linear"
 
 # The paper's results (Li, Nahon & Sharf 2009), by section.
 PAPER = {
@@ -48,8 +51,37 @@ def _pct(ours, paper):
     return f"{100.0 * (ours - paper) / paper:+.1f} %"
 
 
-def paper_rows(modal, results: dict[str, StabilityResult], bode: dict) -> list[tuple]:
-    """(section, quantity, paper, this project, difference) rows."""
+def linearisation_seconds(variant: str, speeds, ship="skyship500", repeats: int = 3) -> float:
+    """What Sec. V.C times: trim, linearisation and the eigenvalues of both planes at every
+    speed (no labelling or tracking), median of ``repeats`` passes after one warm-up speed."""
+    import statistics
+
+    from airship_gym.analysis.linearize import PLANES, linearize
+    from airship_gym.analysis.trim import TrimError, trim_generalised
+    from airship_gym.model.constants import build
+    from airship_gym.sim import Simulator
+
+    sim = Simulator(build(ship, variant))
+    linearize(sim, trim_generalised(sim, float(speeds[0])))
+
+    def one_pass():
+        t0 = time.perf_counter()
+        for v in speeds:
+            try:
+                lin = linearize(sim, trim_generalised(sim, float(v)))
+            except (TrimError, RuntimeError):
+                continue
+            for p in PLANES:
+                np.linalg.eigvals(lin.plane(p).A)
+        return time.perf_counter() - t0
+
+    return statistics.median(one_pass() for _ in range(repeats))
+
+
+def paper_rows(modal, results: dict[str, StabilityResult], bode: dict,
+               lin_seconds: dict | None = None) -> list[tuple]:
+    """(section, quantity, paper, this project, difference) rows; ``lin_seconds``: the
+    :func:`linearisation_seconds` of "flexible" and "quasi_static", if measured."""
     rows = []
     for i, (p, o) in enumerate(zip(PAPER["vacuum_frequencies"], modal.modes.omega,
                                    strict=False)):
@@ -76,21 +108,31 @@ def paper_rows(modal, results: dict[str, StabilityResult], bode: dict) -> list[t
                      "stable" if not rig.instabilities else
                      f"unstable from {rig.instabilities[0].speed_m_s:.1f} m/s",
                      f"max sigma {smax:+.2e} 1/s"))
-    for variant, sec in (("flexible", "V.B"), ("quasi_static", "V.C")):
+    for variant, sec in (("flexible", "V.B"), ("quasi_static", "V.C"),
+                         (f"quasi_static:{LITERAL_READING}", "V.C")):
         res = results.get(variant)
         if res is None:
             continue
-        for key, p in PAPER[variant].items():
+        paper = PAPER[variant.split(":")[0]]
+        name = (variant if ":" not in variant else
+                f"quasi_static, Eq. (34) as printed ({LITERAL_READING})")
+        for key, p in paper.items():
             plane, kind = key.split()
             ev = first_event(res, plane, kind)
             ours = None if ev is None else ev.speed_m_s
-            rows.append((sec, f"{variant}: {plane} {kind} speed [m/s]", f"{p:g}",
+            rows.append((sec, f"{name}: {plane} {kind} speed [m/s]", f"{p:g}",
                          "none in range" if ev is None else f"{ours:.1f} ({ev.mode})",
                          _pct(ours, p)))
     if "flexible" in results and "quasi_static" in results:
         ratio = results["quasi_static"].seconds / results["flexible"].seconds
-        rows.append(("V.C", "computing time, quasi-static / flexible sweep", "about 1/3",
-                     f"{ratio:.2f}", _pct(ratio, PAPER["quasi_static_time_ratio"])))
+        rows.append(("V.C", "computing time, quasi-static / flexible sweep (with labelling and "
+                     "tracking)", "about 1/3", f"{ratio:.2f}",
+                     _pct(ratio, PAPER["quasi_static_time_ratio"])))
+    if lin_seconds and "flexible" in lin_seconds and "quasi_static" in lin_seconds:
+        ratio = lin_seconds["quasi_static"] / lin_seconds["flexible"]
+        rows.append(("V.C", "computing time, quasi-static / flexible: trim, linearisation and "
+                     "eigenvalues", "about 1/3", f"{ratio:.2f}",
+                     _pct(ratio, PAPER["quasi_static_time_ratio"])))
     return rows
 
 
@@ -132,7 +174,11 @@ def make_report(out_dir="out/report", speeds="0:130:1", airspeed_bode: float = 3
         res.seconds = time.perf_counter() - t0
         results[variant] = res
         figures += plot_stability(res, out)
-    rows = paper_rows(modal, results, _bode_numbers(resp))
+    lit = stability_sweep("quasi_static", sp, ship, qs_reading=LITERAL_READING)
+    lit.variant = f"quasi_static, reading {LITERAL_READING}"
+    results[f"quasi_static:{LITERAL_READING}"] = lit
+    lin_seconds = {v: linearisation_seconds(v, sp, ship) for v in ("flexible", "quasi_static")}
+    rows = paper_rows(modal, results, _bode_numbers(resp), lin_seconds)
     lines = ["# Eigen analysis against the paper", "",
              f"Generated by `airship-gym report` ({ship}, speeds {speeds} m/s, Bode at "
              f"{airspeed_bode:g} m/s).", "",

@@ -395,6 +395,8 @@ def stability_sweep(variant: str = "flexible", speeds=None, ship="skyship500",
     sim = Simulator(constants if constants is not None
                     else build(ship, variant, n_modes, **build_kw))
     variant = ("flexible", "rigid", "quasi_static")[sim.c.variant]
+    if sim.c.variant != 2 and qs_reading is not None:
+        raise ValueError("a quasi-static reading (qs_reading) needs the quasi_static variant")
     lin_kw = {"qs_method": qs_method, "qs_reading": qs_reading} if sim.c.variant == 2 else {}
     trim_sim = sim
     if sim.c.variant == 2 and not qs_reading_of(qs_reading).is_default:

@@ -135,3 +135,17 @@ def test_sweep_finds_the_same_instabilities_by_either_route():
     assert len(new.instabilities) >= 3
     for a, b in zip(new.instabilities, old.instabilities, strict=True):
         assert abs(a.speed_m_s - b.speed_m_s) < 1e-6
+
+
+def test_stability_cli_takes_a_reading(capsys):
+    import json
+
+    from airship_gym.cli import main
+
+    assert main(["stability", "--model", "quasi_static", "--qs-reading", "eq34_linear",
+                 "--speeds", "0,10,20", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["variant"] == "quasi_static" and len(out["eigenvalues"]) == 3
+    assert main(["stability", "--model", "flexible", "--qs-reading", "eq34_linear",
+                 "--speeds", "0,10"]) == 2
+    assert "quasi_static variant" in capsys.readouterr().err
