@@ -239,6 +239,16 @@ def linearize(sim: Simulator, trim: Trim, rel_step: float = 1e-5, qs_method: str
         from airship_gym.analysis.quasi_static import implicit_jacobians, reading
 
         rd = reading(qs_reading)
+        if rd.condensed:
+            from airship_gym.analysis.quasi_static import condensed_linear_model
+
+            try:
+                lin, (A, B, C, D, st, outs) = condensed_linear_model(sim, trim.airspeed)
+            except np.linalg.LinAlgError as exc:
+                raise RuntimeError(f"static condensation at {trim.airspeed:g} m/s: the elastic "
+                                   "stiffness block of A is singular") from exc
+            return LinearModel(A, B, C, D, st, lin.inputs, outs, float(trim.airspeed),
+                               "quasi_static", trim)
         if qs_method == "newton" and not rd.is_default:
             raise ValueError("qs_method='newton' runs the compiled model, which has the default "
                              "reading only; use qs_method='implicit' for other readings")

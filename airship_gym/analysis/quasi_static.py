@@ -44,6 +44,10 @@ open (each a flag; the default is the project's reading, the one the compiled mo
   It multiplies accelerations only: no effect on a divergence speed.
 * ``mss`` - whether q_s includes the potential-flow stiffness u0^2 M_ss q (printed in Eq. 34:
   True; False is a sensitivity case, not a reading of the text).
+* ``condensed`` - a different model, not a reading of Eqs. (33)-(34): the full flexible model
+  with qd = qdd = 0, i.e. the Schur complement of its linearised A (:func:`condense`; the
+  deformation keeps its effect on inertia, gravity and controls, and the inertial loads on the
+  hull stay in the elastic equation). The other flags are then ignored.
 * ``msr_omega`` - whether "u0 M_sv v" of Eq. (34) is M_sr of Eq. (20) acting on v = [v0, omega]
   (True) or only its velocity columns acting on v0 (False; the subscript "sv" could mean it).
   Omega is zero in every static equilibrium: no effect on a divergence speed.
@@ -72,7 +76,8 @@ from airship_gym.model.forces.potential_flow import added_mass_matrix
 from airship_gym.model.packed import VARIANT
 from airship_gym.model.state import euler_from_quat, quat_from_euler
 
-__all__ = ["QSReading", "READINGS", "reading", "QuasiStaticPoint", "static_deformation_qs"]
+__all__ = ["QSReading", "READINGS", "reading", "QuasiStaticPoint", "static_deformation_qs",
+           "implicit_jacobians", "slow_jacobians", "condense", "condensed_linear_model"]
 
 # rows of dynamics.term_forces (TERMS order, then the inertial term)
 T_GRAV, T_BUOY, T_THRUST, T_POT, T_VISC, T_FINS, T_HF, T_AXIAL, T_CTRL, T_INERTIAL = range(10)
@@ -89,6 +94,7 @@ class QSReading:
     added_mass_at_q: bool = True
     mss: bool = True
     msr_omega: bool = True
+    condensed: bool = False
 
     @property
     def is_default(self) -> bool:
@@ -102,6 +108,7 @@ READINGS = {
     "rigid_added_mass": QSReading(added_mass_at_q=False),
     "msv_v0": QSReading(msr_omega=False),
     "no_mss": QSReading(mss=False),                      # sensitivity, not a reading
+    "flexible_condensed": QSReading(condensed=True),     # the full model with qd = qdd = 0
 }
 
 
@@ -429,3 +436,52 @@ def slow_jacobians(sim, trim, rd, h_x, h_u):
     from airship_gym.analysis.linearize import jacobians
 
     return jacobians(fn, xi0, u0, h_x, h_u)
+
+
+def condense(lin):
+    """Static condensation of a flexible :class:`LinearModel`: qd = 0 and qdd = 0 eliminated.
+    With xi = [r, q, qd] and qdd = A_dr r + A_dq q + A_dd qd + B_d u, qdd = qd = 0 gives
+    q = -A_dq^-1 (A_dr r + B_d u), so::
+
+        A_c = A_rr - A_rq A_dq^-1 A_dr,   B_c = B_r - A_rq A_dq^-1 B_d
+
+    (the Schur complement), and C_c, D_c likewise for the outputs other than q and qd.
+    Returns (A_c, B_c, C_c, D_c, rigid state names, output names)."""
+    st = lin.states
+    ir = [i for i, s in enumerate(st) if not (s.startswith("q") and s[1:].split("_")[0].isdigit())]
+    iq = [i for i, s in enumerate(st) if s.startswith("q") and s[1:].isdigit()]
+    idd = [i for i, s in enumerate(st) if s.startswith("q") and s.endswith("_dot")
+           and s[1:-4].isdigit()]
+    A, B, C, D = lin.A, lin.B, lin.C, lin.D
+    G = np.linalg.solve(A[np.ix_(idd, iq)], np.hstack([A[np.ix_(idd, ir)], B[idd]]))
+    Gr, Gu = G[:, :len(ir)], G[:, len(ir):]
+    A_c = A[np.ix_(ir, ir)] - A[np.ix_(ir, iq)] @ Gr
+    B_c = B[ir] - A[np.ix_(ir, iq)] @ Gu
+    elastic = set(iq) | set(idd)
+    io = [k for k, o in enumerate(lin.outputs) if o not in {st[i] for i in elastic}]
+    C_c = C[np.ix_(io, ir)] - C[np.ix_(io, iq)] @ Gr
+    D_c = D[io] - C[np.ix_(io, iq)] @ Gu
+    return A_c, B_c, C_c, D_c, [st[i] for i in ir], [lin.outputs[k] for k in io]
+
+
+_FLEX: dict = {}
+
+
+def condensed_linear_model(sim, airspeed: float):
+    """The ``condensed`` reading at ``airspeed``: the flexible model built from the same
+    constants, trimmed (Sec. IV.C) and linearised, then :func:`condense`. Returns the
+    :class:`LinearModel` of the flexible model and the condensed matrices."""
+    from airship_gym.analysis.linearize import linearize
+    from airship_gym.analysis.trim import trim_generalised
+    from airship_gym.sim import Simulator
+
+    key = id(sim.c.pk)
+    hit = _FLEX.get(key)
+    if hit is None or hit[0] is not sim.c.pk:
+        if len(_FLEX) >= 4:
+            _FLEX.clear()
+        hit = (sim.c.pk, Simulator(sim.c.replace(variant=0)))
+        _FLEX[key] = hit
+    fsim = hit[1]
+    lin = linearize(fsim, trim_generalised(fsim, float(airspeed)))
+    return lin, condense(lin)

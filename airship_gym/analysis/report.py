@@ -175,7 +175,7 @@ def make_report(out_dir="out/report", speeds="0:130:1", airspeed_bode: float = 3
         results[variant] = res
         figures += plot_stability(res, out)
     lit = stability_sweep("quasi_static", sp, ship, qs_reading=LITERAL_READING)
-    lit.variant = f"quasi_static, reading {LITERAL_READING}"
+    lit.variant = f"quasi_static ({LITERAL_READING})"
     results[f"quasi_static:{LITERAL_READING}"] = lit
     lin_seconds = {v: linearisation_seconds(v, sp, ship) for v in ("flexible", "quasi_static")}
     rows = paper_rows(modal, results, _bode_numbers(resp), lin_seconds)

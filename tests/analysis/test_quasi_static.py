@@ -10,6 +10,7 @@ from airship_gym.analysis.quasi_static import (
     READINGS,
     QSReading,
     QuasiStaticPoint,
+    condense,
     implicit_jacobians,
     slow_jacobians,
     static_deformation_qs,
@@ -46,7 +47,10 @@ def test_implicit_route_equals_the_newton_route(qs_sim, speed):
     np.testing.assert_array_equal(new.D, old.D)
 
 
-@pytest.mark.parametrize("name", list(READINGS))
+IMPLICIT = [n for n, r in READINGS.items() if not r.condensed]
+
+
+@pytest.mark.parametrize("name", IMPLICIT)
 def test_every_reading_matches_central_differences_of_its_newton_solved_model(qs_sim, name):
     tr = trim_generalised(qs_sim, 80.0)
     h_x, h_u = _steps(tr)
@@ -97,7 +101,7 @@ def test_eq34_as_printed_is_a_direct_linear_solve(qs_sim):
 def test_readings_differ_where_they_should(qs_sim):
     tr = trim_generalised(qs_sim, 80.0)
     h_x, h_u = _steps(tr)
-    lin = {n: implicit_jacobians(qs_sim, tr, r, h_x, h_u) for n, r in READINGS.items()}
+    lin = {n: implicit_jacobians(qs_sim, tr, READINGS[n], h_x, h_u) for n in IMPLICIT}
     A, _, q = lin["coupled"]
     tol = 1e-8 * np.abs(A).max()
     # omega = 0 at the trim: the same q_s where only omega terms or the inertia change
@@ -149,3 +153,26 @@ def test_stability_cli_takes_a_reading(capsys):
     assert main(["stability", "--model", "flexible", "--qs-reading", "eq34_linear",
                  "--speeds", "0,10"]) == 2
     assert "quasi_static variant" in capsys.readouterr().err
+
+
+def test_condensed_flexible_model_is_the_schur_complement(qs_sim):
+    flex = Simulator(build("skyship500", "flexible"))
+    lf = linearize(flex, trim_generalised(flex, 80.0))
+    A_c, B_c, C_c, D_c, states, outputs = condense(lf)
+    assert states == ["phi", "theta", "u", "v", "w", "p", "q", "r"]
+    assert outputs == states + ["alpha", "beta"]
+    ir, iq, idd = list(range(8)), list(range(8, 12)), list(range(12, 16))
+    # a rigid state with q chosen so that qdd = 0 (qd = 0) moves as the condensed model says
+    rng = np.random.default_rng(3)
+    r, u = rng.normal(size=8), rng.normal(size=B_c.shape[1])
+    q = -np.linalg.solve(lf.A[np.ix_(idd, iq)], lf.A[np.ix_(idd, ir)] @ r + lf.B[idd] @ u)
+    x = np.r_[r, q, np.zeros(4)]
+    xd = lf.A @ x + lf.B @ u
+    assert np.abs(xd[idd]).max() < 1e-9 * np.abs(lf.A).max()
+    np.testing.assert_allclose(xd[ir], A_c @ r + B_c @ u, rtol=0, atol=1e-9 * np.abs(xd).max())
+    # det(A) = det(-A_dq) det(A_c): a zero root of one is a zero root of the other
+    d = np.linalg.det(-lf.A[np.ix_(idd, iq)]) * np.linalg.det(A_c)
+    assert abs(np.linalg.det(lf.A) - d) < 1e-8 * abs(d)
+    lq = linearize(qs_sim, trim_generalised(qs_sim, 80.0), qs_reading="flexible_condensed")
+    np.testing.assert_array_equal(lq.A, A_c)
+    assert lq.variant == "quasi_static" and lq.states == states
