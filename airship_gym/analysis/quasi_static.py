@@ -11,14 +11,16 @@ the undeformed airship (q = 0) and the aerodynamic terms at the static deformati
 with xi the rigid stability states of :mod:`linearize`, M_r(q) the rigid 6x6 block of
 M_sys(0) + M_AT(q) (Eq. 17) and gen the trim's generalised input. The compiled model
 (``variant="quasi_static"``, :func:`dynamics.quasi_static_q`) solves R = 0 by Newton's method
-in every evaluation, so linearising it by central differences (``method="newton"``) costs
-~20 aerodynamic evaluations per difference point. Here (``method="implicit"``) q_s is solved
+in every evaluation, so linearising it by central differences (``qs_method="newton"`` of
+:func:`linearize.linearize`) costs ~20 aerodynamic evaluations per difference point. Here
+(``qs_method="implicit"``, the default) q_s is solved
 once at the trim, and the implicit-function theorem gives the linear model from partial
 derivatives taken with q as an independent argument::
 
     dq_s/dxi = -R_q^-1 R_xi,   A = f_xi - f_q R_q^-1 R_xi,   B = f_u - f_q R_q^-1 R_u
 
-(central differences, 2 (8 + 2N + n_u) points and no inner solve). q_s at the trim: Eq. (34)
+(central differences: ~50 compiled evaluations of the terms in all, no inner solve). q_s at
+the trim: Eq. (34)
 is linear in q where only the potential-flow term carries q (u0^2 M_ss q + u0 M_sr v, Eq. 20),
 and then solved directly; where the viscous and fin terms see q too, the direct solution of
 the linear part starts Newton's method on the rest.
@@ -34,14 +36,14 @@ open (each a flag; the default is the project's reading, the one the compiled mo
   hull (True: the local-velocity coupling of Sec. III, Eq. 34 nonlinear in q) or on the
   undeformed one (False: Eq. 34 read literally as printed, q appearing only in u0^2 M_ss q,
   the other terms "obtained from Eqs. (23), (27), (30) with qd = 0" as functions of the rigid
-  motion; Eq. 34 is then linear in q). The two agree in every flexible-model static
-  equilibrium to within the fins' and hull's incidence change from the hull slope.
+  motion; Eq. 34 is then linear in q). They differ by the fins' and hull's incidence change
+  from the hull slope (the washout), which the literal reading leaves out of Eq. (34) only.
 * ``potential_at_q`` - whether the potential-flow force of the rigid equations (Eqs. 18-19)
   sees q_s (its M_rs q, M_ss q terms) or is the rigid-body one; the text lists F_AD among the
   deformation-dependent terms, so True.
 * ``added_mass_at_q`` - whether the rigid block of the added-mass matrix carries its q-terms
   (M_rs q, q^T M_ss q of Eq. 17) or is M_rr alone ("inertial terms ... rigid-body assumption").
-  It multiplies accelerations only: no effect on a divergence speed.
+  It multiplies accelerations only: it cannot move a root through zero.
 * ``mss`` - whether q_s includes the potential-flow stiffness u0^2 M_ss q (printed in Eq. 34:
   True; False is a sensitivity case, not a reading of the text).
 * ``condensed`` - a different model, not a reading of Eqs. (33)-(34): the full flexible model
@@ -50,7 +52,7 @@ open (each a flag; the default is the project's reading, the one the compiled mo
   hull stay in the elastic equation). The other flags are then ignored.
 * ``msr_omega`` - whether "u0 M_sv v" of Eq. (34) is M_sr of Eq. (20) acting on v = [v0, omega]
   (True) or only its velocity columns acting on v0 (False; the subscript "sv" could mean it).
-  Omega is zero in every static equilibrium: no effect on a divergence speed.
+  Omega is zero in every static equilibrium: it cannot move a root through zero.
 
 What the readings can move: a root crossing zero (a static divergence) has an eigenvector
 with every rate zero, and the flexible model's elastic equation at zero rates, with the trim's
