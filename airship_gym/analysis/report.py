@@ -31,6 +31,7 @@ LITERAL_READING = "eq34_linear"
 PAPER = {
     "in_air_frequencies": (17.2, 46.0),        # rad/s, Sec. IV.B
     "vacuum_frequencies": (22.8, 64.2),        # rad/s, Sec. IV.A
+    "M_qq": ((0.75, -0.14), (-0.14, 0.96)),    # one plane, mass-normalised modes, Sec. IV.B
     "flexible": {"longitudinal oscillatory": 88.0, "longitudinal divergence": 123.0,
                  "lateral divergence": 106.0},  # m/s, Sec. V.B
     "quasi_static": {"longitudinal oscillatory": 82.0, "longitudinal divergence": 111.0,
@@ -87,6 +88,13 @@ def paper_rows(modal, results: dict[str, StabilityResult], bode: dict,
                                    strict=False)):
         rows.append(("IV.A", f"vacuum frequency, mode pair {i + 1} [rad/s]", f"{p:g}",
                      f"{o:.2f}", _pct(o, p)))
+    # the off-diagonal's sign is that of the mode shapes' sign convention: compared in magnitude
+    for (i, j), text in (((0, 0), "M_qq,11"), ((1, 1), "M_qq,22"), ((0, 1), "|M_qq,12|")):
+        p, o = PAPER["M_qq"][i][j], float(modal.added.M_qq[i, j])
+        if i != j:
+            p, o = abs(p), abs(o)
+        rows.append(("IV.B", f"bending added mass {text} (one plane, mass-normalised) [-]",
+                     f"{p:g}", f"{o:.3f}", f"{o - p:+.3f}"))
     for i, (p, o) in enumerate(zip(PAPER["in_air_frequencies"], modal.in_air,
                                    strict=False)):
         rows.append(("IV.B", f"in-air frequency, mode pair {i + 1} [rad/s]", f"{p:g}",
