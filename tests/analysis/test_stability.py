@@ -115,7 +115,7 @@ def test_report_writes_the_paper_comparison(tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert "| V.B | flexible: longitudinal oscillatory speed [m/s] | 88 |" in text
     assert "| IV.B | bending added mass M_qq,11 (one plane, mass-normalised) [-] | 0.75 |" in text
-    assert "| IV.B | bending added mass |M_qq,12|" in text
+    assert "| IV.B | bending added mass M_qq,12 magnitude" in text
     assert "| V.C | quasi_static, Eq. (34) as printed (eq34_linear): lateral divergence" in text
     assert "quasi-static / flexible: trim, linearisation and eigenvalues | about 1/3 |" in text
     assert (tmp_path / "bode.png").exists()
