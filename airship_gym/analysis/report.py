@@ -89,7 +89,8 @@ def paper_rows(modal, results: dict[str, StabilityResult], bode: dict,
         rows.append(("IV.A", f"vacuum frequency, mode pair {i + 1} [rad/s]", f"{p:g}",
                      f"{o:.2f}", _pct(o, p)))
     # the off-diagonal's sign is that of the mode shapes' sign convention: compared in magnitude
-    for (i, j), text in (((0, 0), "M_qq,11"), ((1, 1), "M_qq,22"), ((0, 1), "M_qq,12 magnitude")):
+    for (i, j), text in (((0, 0), "M_qq,11"), ((1, 1), "M_qq,22"),
+                         ((0, 1), "M_qq,12 magnitude")):
         p, o = PAPER["M_qq"][i][j], float(modal.added.M_qq[i, j])
         if i != j:
             p, o = abs(p), abs(o)
