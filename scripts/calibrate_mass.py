@@ -1,5 +1,9 @@
 """Fit the Skyship-500 mass distribution to the paper's vacuum bending frequencies.
 
+This is the issue 2-13 calibration, kept for comparison: it fits the masses only, on the fixed
+stand-in hull of ``skyship500_v0.toml``, and meets the vacuum frequencies but not M_qq. The
+default file ``skyship500.toml`` is the joint hull and mass fit of scripts/calibrate_hull.py.
+
 The paper's m(eps) (its Fig. 7) is not published. This script estimates the free parameters
 of the parameter sheet's recipe (sec. 4: envelope, gas, gondola, fins) so that the free-free
 beam with EI = pi R^3 ET reproduces omega_1 = 22.8 and omega_2 = 64.2 rad/s [P-seed], while
@@ -15,7 +19,7 @@ Free parameters: gondola mass and length, envelope mass, fin mass. The frequenci
 equality constraints (SLSQP). Run::
 
     python scripts/calibrate_mass.py            # fit and print the TOML values
-    python scripts/calibrate_mass.py --check    # exit 1 if the shipped file differs from the fit
+    python scripts/calibrate_mass.py --check    # exit 1 if skyship500_v0.toml differs from the fit
 """
 
 from __future__ import annotations
@@ -101,7 +105,7 @@ def fit(ship):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="compare with the shipped file")
-    ap.add_argument("--airship", default="skyship500")
+    ap.add_argument("--airship", default="skyship500_v0")
     args = ap.parse_args()
     ship = load_airship(args.airship)
     fitted, res = fit(ship)

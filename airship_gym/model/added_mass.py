@@ -145,8 +145,11 @@ def hull_mesh_rings(geom: Geometry, n_rings: int, n_theta: int):
 
 def _cache_key(geom: Geometry, modes: BeamModes, mesh: tuple[int, int], version: str) -> str:
     h = geom.ship.hull
+    hull = [h.profile, h.length, h.max_radius, h.max_radius_station, h.tail_exponent]
+    if h.profile == "superelliptic":    # the older laws keep their keys (and cached entries)
+        hull += [h.nose_exponent, h.tail_power]
     payload = json.dumps({
-        "hull": [h.profile, h.length, h.max_radius, h.max_radius_station, h.tail_exponent],
+        "hull": hull,
         "rho": geom.ship.environment.air_density, "mesh": list(mesh), "capytaine": version,
         "n_modes": modes.n_modes, "schema": _FORMAT,
     }, sort_keys=True).encode()

@@ -98,8 +98,11 @@ class HullGeometry:
         return np.pi * self.radius(eps) ** 2
 
     def area_slope(self, eps):
-        """dS/deps [m] in closed form (finite at the nose and tail, unlike dR/deps)."""
+        """dS/deps [m] in closed form (finite at the nose and tail, unlike dR/deps, except for a
+        'superelliptic' nose_exponent > 2 or tail_exponent < 1/2: see ``Hull.area_slope``)."""
         h = self.params
+        if h.profile == "superelliptic":
+            return h.area_slope(eps)
         e = np.asarray(eps, dtype=float)
         L, Rm, xm, q = h.length, h.max_radius, self.x_m, h.tail_exponent
         g = np.clip(1.0 - ((e - xm) / (L - xm)) ** 2, 0.0, None)

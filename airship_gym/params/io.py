@@ -164,7 +164,9 @@ def _locate(ship: Airship, path: str):
                          "mass[i].key)")
     fields = {f.name: f for f in dataclasses.fields(obj)}
     f = fields.get(name)
-    if f is None or get_type_hints(type(obj))[name] is not float:
+    numeric = f is not None and (get_type_hints(type(obj))[name] is float or (
+        f.metadata.get("optional") and getattr(obj, name) is not None))
+    if not numeric:
         raise ValueError(f"{path!r} is not a numeric parameter")
     return obj, name, f
 
@@ -253,10 +255,14 @@ def _build(cls, table: dict, path: str, err: _Errors):
     values = {}
     for f in fields:
         key = f"{path}.{f.name}"
+        optional = f.metadata.get("optional", False)
         if f.name not in table:
+            if optional:            # left at its default (None); the cross-field checks decide
+                continue
             err.fail(f"missing key {key}" + (f" [{f.metadata['unit']}]" if "unit" in f.metadata
                                               else ""))
-        values[f.name] = _convert(table[f.name], hints[f.name], f.metadata, key, err)
+        hint = float if optional else hints[f.name]     # optional fields are float | None
+        values[f.name] = _convert(table[f.name], hint, f.metadata, key, err)
     return cls(**values)
 
 
@@ -294,6 +300,21 @@ def _convert(v: Any, hint, meta: dict, key: str, err: _Errors):
     raise TypeError(f"unsupported field type {hint} for {key}")  # programming error
 
 
+_SUPER_KEYS = ("nose_exponent", "tail_power")
+
+
+def _check_profile_keys(h: Hull, err: _Errors) -> None:
+    """The 'superelliptic' law needs its two exponents; the other laws must not carry them. Its
+    exponent bounds (> 1, <= 10) are schema bounds, checked when the file is read."""
+    for k in _SUPER_KEYS:
+        v = getattr(h, k)
+        if h.profile == "superelliptic" and v is None:
+            err.fail(f"missing key hull.{k} [-] (required by hull.profile = 'superelliptic')")
+        if h.profile != "superelliptic" and v is not None:
+            err.fail(f"hull.{k} is only allowed for hull.profile = 'superelliptic', got {v!r} "
+                     f"with profile {h.profile!r}")
+
+
 def _check_physics(ship: Airship, err: _Errors) -> None:
     """Cross-field checks: the airship must be geometrically possible."""
     h = ship.hull
@@ -304,6 +325,7 @@ def _check_physics(ship: Airship, err: _Errors) -> None:
     if h.profile == "ellipsoid" and (h.max_radius_station != 0.5 or h.tail_exponent != 0.5):
         err.fail("hull.profile = 'ellipsoid' needs max_radius_station = 0.5 and "
                  f"tail_exponent = 0.5, got {h.max_radius_station:g} and {h.tail_exponent:g}")
+    _check_profile_keys(h, err)
     if not h.viscous_start < L:
         err.fail(f"hull.viscous_start must be < hull.length = {L:g}, got {h.viscous_start:g}")
 

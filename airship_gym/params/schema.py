@@ -53,7 +53,7 @@ class Environment:
 class Hull:
     """Hull of revolution.
 
-    ``profile`` selects the radius law R(eps):
+    ``profile`` selects the radius law R(eps), x_m = ``max_radius_station`` L:
 
     * ``"elliptic_power"``: elliptic forebody and power-law afterbody (parameter sheet Sec. 3)::
 
@@ -62,9 +62,22 @@ class Hull:
 
     * ``"ellipsoid"``: R = R_m sqrt(1 - (2 eps/L - 1)^2) (``max_radius_station`` must be 0.5 and
       ``tail_exponent`` 0.5, which makes the general law above reduce to it).
+
+    * ``"superelliptic"``: a Lame-curve (superellipse) forebody and a two-exponent afterbody,
+      t = (x_m - eps)/x_m and s = (eps - x_m)/(L - x_m) the normalised distances from x_m::
+
+          R = R_m (1 - t^n)^(1/n)                             0 <= eps <= x_m,  n = nose_exponent
+          R = R_m (1 - s^p)^q                                 x_m < eps <= L,
+                                                  p = tail_power, q = tail_exponent
+
+      n = 2 is the elliptic nose, p = 2 the sheet's afterbody, so n = p = 2 is ``elliptic_power``
+      (computed by this law's own formulas, not bit-for-bit). n > 1 and p > 1 make the slope
+      continuous (zero) at x_m: the profile is smooth except for the blunt nose and, for q < 1,
+      the tail point. [E] A few-parameter family to calibrate R(eps) within the published
+      envelope (L, D, V); ``nose_exponent`` and ``tail_power`` are allowed for this profile only.
     """
 
-    profile: str = field(metadata={"choices": ("elliptic_power", "ellipsoid")})
+    profile: str = field(metadata={"choices": ("elliptic_power", "ellipsoid", "superelliptic")})
     length: float = _f("m", gt=0.0, le=MAX_LENGTH)          # [bound] MAX_LENGTH
     # [bound] half of MAX_LENGTH (the fineness check also needs max_radius <= length / 2)
     max_radius: float = _f("m", gt=0.0, le=MAX_LENGTH / 2)
@@ -73,9 +86,20 @@ class Hull:
     tail_exponent: float = _f("-", gt=0.0, le=2.0)
     viscous_start: float = _f("m", gt=0.0, le=MAX_LENGTH,    # [bound] a station (< length)
                               doc="eps_V, start of the viscous crossflow region")
+    # [bound] n, p > 1: at n, p <= 1 the profile has a kink (a cone or a concave flank) at x_m;
+    # above 10 the section is a cylinder with a flat end cap (10^-1/10 is 0.79: R reaches 0.97 R_m
+    # at a quarter of the way to the end)
+    nose_exponent: float | None = field(default=None, metadata={
+        "unit": "-", "gt": 1.0, "ge": None, "lt": None, "le": 10.0, "optional": True,
+        "doc": "n of the 'superelliptic' forebody"})
+    tail_power: float | None = field(default=None, metadata={
+        "unit": "-", "gt": 1.0, "ge": None, "lt": None, "le": 10.0, "optional": True,
+        "doc": "p of the 'superelliptic' afterbody"})
 
     def radius(self, eps):
         """R(eps) [m] at stations ``eps`` [m] from the nose (0 outside the hull)."""
+        if self.profile == "superelliptic":
+            return self._super_radius(eps)
         e = np.asarray(eps, dtype=float)
         L, Rm = self.length, self.max_radius
         xm = self.max_radius_station * L
@@ -88,6 +112,8 @@ class Hull:
 
     def radius_slope(self, eps):
         """dR/deps [-] (infinite at the nose of an elliptic forebody; callers avoid eps = 0)."""
+        if self.profile == "superelliptic":
+            return self._super_slope(eps, area=False)
         e = np.asarray(eps, dtype=float)
         L, Rm = self.length, self.max_radius
         xm = self.max_radius_station * L
@@ -98,6 +124,58 @@ class Hull:
             aft = (-Rm * self.tail_exponent * np.clip(g, 1e-300, None) ** (self.tail_exponent - 1)
                    * 2.0 * (e - xm) / (L - xm) ** 2)
         return np.where(e <= xm, fore, aft)
+
+    def area_slope(self, eps):
+        """dS/deps = 2 pi R R' [m] of the ``"superelliptic"`` law (0 outside the hull). The other
+        laws' closed form is :meth:`airship_gym.model.geometry.HullGeometry.area_slope`.
+
+        Finite at the nose for n <= 2 and at the tail for q >= 1/2; otherwise it is infinite at
+        that end (an integrable singularity of the surface-area integrand).
+        """
+        if self.profile != "superelliptic":
+            raise ValueError(f"area_slope is the 'superelliptic' law's; profile is {self.profile!r}")
+        return self._super_slope(eps, area=True)
+
+    # ---- the "superelliptic" law: t = (x_m - eps)/x_m fore, s = (eps - x_m)/(L - x_m) aft ----
+
+    def _ts(self, e):
+        L = self.length
+        xm = self.max_radius_station * L
+        t = np.clip((xm - e) / xm, 0.0, 1.0)
+        s = np.clip((e - xm) / (L - xm), 0.0, 1.0)
+        return xm, L - xm, t, s
+
+    def _super_radius(self, eps):
+        e = np.asarray(eps, dtype=float)
+        n, p, q = self.nose_exponent, self.tail_power, self.tail_exponent
+        _, _, t, s = self._ts(e)
+        fore = np.clip(1.0 - t**n, 0.0, None) ** (1.0 / n)
+        aft = np.clip(1.0 - s**p, 0.0, None) ** q
+        r = self.max_radius * np.where(e <= self.max_radius_station * self.length, fore, aft)
+        return np.where((e < 0.0) | (e > self.length), 0.0, r)
+
+    def _super_slope(self, eps, area: bool):
+        """dR/deps, or dS/deps with ``area``::
+
+            fore: dR/deps = R_m t^(n-1) (1 - t^n)^(1/n - 1) / x_m
+                  dS/deps = 2 pi R_m^2 t^(n-1) (1 - t^n)^(2/n - 1) / x_m
+            aft:  dR/deps = -R_m q p s^(p-1) (1 - s^p)^(q-1) / (L - x_m)
+                  dS/deps = -2 pi R_m^2 q p s^(p-1) (1 - s^p)^(2q-1) / (L - x_m)
+        """
+        e = np.asarray(eps, dtype=float)
+        n, p, q, Rm = self.nose_exponent, self.tail_power, self.tail_exponent, self.max_radius
+        lf, la, t, s = self._ts(e)
+        gf = np.clip(1.0 - t**n, 0.0, None)
+        ga = np.clip(1.0 - s**p, 0.0, None)
+        k = 2.0 if area else 1.0                       # power of R: S = pi R^2 vs R
+        c = 2.0 * np.pi * Rm**2 if area else Rm
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            fore = c * t ** (n - 1.0) * gf ** (k / n - 1.0) / lf
+            aft = -c * q * p * s ** (p - 1.0) * ga ** (k * q - 1.0) / la
+        out = np.where(e <= lf, fore, aft)
+        if area:                                       # S is 0 outside; R' is left as computed
+            out = np.where((e < 0.0) | (e > self.length), 0.0, out)
+        return out
 
 
 @dataclass(frozen=True)

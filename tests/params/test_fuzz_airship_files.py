@@ -92,7 +92,9 @@ def assert_valid(ship: Airship):
         hints = get_type_hints(type(part))
         for f in dataclasses.fields(part):
             v = getattr(part, f.name)
-            if hints[f.name] is float:
+            if f.metadata.get("optional") and v is None:   # e.g. hull.nose_exponent, unused
+                continue
+            if hints[f.name] is float or f.metadata.get("optional"):
                 assert type(v) is float and math.isfinite(v), (f.name, v)
                 m = f.metadata
                 assert m["gt"] is None or v > m["gt"], (f.name, v)

@@ -108,14 +108,60 @@ def test_fin_inside_the_hull():
 def test_bad_choice():
     r = raw()
     r["hull"]["profile"] = "cigar"
-    expect(r, r"hull\.profile must be one of \['elliptic_power', 'ellipsoid'\], got 'cigar'")
+    expect(r, r"hull\.profile must be one of \['elliptic_power', 'ellipsoid', 'superelliptic'\], "
+              r"got 'cigar'")
+
+
+@pytest.mark.parametrize("key, value, pattern", [
+    ("nose_exponent", 1.0, r"hull\.nose_exponent must be > 1, got 1"),
+    ("nose_exponent", 0.5, r"hull\.nose_exponent must be > 1, got 0\.5"),
+    ("tail_power", 11.0, r"hull\.tail_power must be <= 10, got 11"),
+    ("tail_power", "3", r"hull\.tail_power must be a number, got '3'"),
+    ("nose_exponent", float("nan"), r"hull\.nose_exponent must be finite"),
+])
+def test_bad_superelliptic_exponents(key, value, pattern):
+    r = raw()
+    assert r["hull"]["profile"] == "superelliptic"
+    r["hull"][key] = value
+    expect(r, pattern)
+
+
+@pytest.mark.parametrize("key", ["nose_exponent", "tail_power"])
+def test_superelliptic_needs_its_exponents(key):
+    r = raw()
+    del r["hull"][key]
+    expect(r, rf"missing key hull\.{key} \[-\] \(required by hull\.profile = 'superelliptic'\)")
+
+
+@pytest.mark.parametrize("name, profile", [("skyship500_v0", "elliptic_power"),
+                                           ("ellipsoid_test", "ellipsoid")])
+def test_superelliptic_keys_only_on_that_profile(name, profile):
+    r = raw(name)
+    load = airship_from_dict(r, label="t.toml")          # the older files need no new key
+    assert load.hull.profile == profile and load.hull.nose_exponent is None
+    r["hull"]["tail_power"] = 2.0
+    expect(r, rf"hull\.tail_power is only allowed for hull\.profile = 'superelliptic', got 2\.0 "
+              rf"with profile '{profile}'")
+
+
+def test_optional_parameters_are_parameter_paths(skyship):
+    from airship_gym.params.io import parameter_value, replace_value
+
+    n = parameter_value(skyship, "hull.nose_exponent")
+    assert n == skyship.hull.nose_exponent
+    assert replace_value(skyship, "hull.nose_exponent", 2.0).hull.nose_exponent == 2.0
+    with pytest.raises(AirshipFileError, match="nose_exponent must be > 1"):
+        replace_value(skyship, "hull.nose_exponent", 0.9)
+    with pytest.raises(AirshipFileError, match="not a numeric parameter"):
+        replace_value(load_airship("skyship500_v0"), "hull.nose_exponent", 2.0)
 
 
 def test_segment_outside_hull():
     r = raw()
     seg = [m for m in r["mass"] if m["kind"] == "segment"][0]
     seg["end"] = 60.0
-    expect(r, r"need 0 <= start < end <= hull\.length = 52, got start = 21\.42, end = 60")
+    expect(r, rf"need 0 <= start < end <= hull\.length = 52, got start = {seg['start']:g}, "
+              r"end = 60")
 
 
 def test_segment_keys_on_other_kinds():
@@ -213,7 +259,7 @@ def test_every_number_has_an_upper_and_a_lower_bound():
                 schema.Fins, schema.Thruster, schema.Actuators, schema.MassComponent):
         hints = get_type_hints(cls)
         for f in dataclasses.fields(cls):
-            if hints[f.name] is float:
+            if hints[f.name] is float or f.metadata.get("optional"):
                 m = f.metadata
                 assert m["le"] is not None or m["lt"] is not None, f"{cls.__name__}.{f.name}"
                 assert m["ge"] is not None or m["gt"] is not None, f"{cls.__name__}.{f.name}"
