@@ -29,8 +29,14 @@ layout. The search uses the mesh (40, 24) Richardson-extrapolated from (20, 12);
 is re-optimised (masses) on the default mesh (80, 48)/(40, 24) and checked against
 :func:`airship_gym.model.added_mass.added_mass` itself. Run::
 
-    python scripts/calibrate_hull.py              # search (~15-30 min on one core), JSON, TOML
+    python scripts/calibrate_hull.py              # search (~20 min on a shared core), JSON
     python scripts/calibrate_hull.py --check      # the shipped file against the JSON (fast)
+    python scripts/calibrate_hull.py --bound nose_exponent=2,2 --json out.json   # sensitivity
+
+The search prints the TOML values; skyship500.toml holds them rounded (masses to 0.1 kg,
+stations to 1 mm), which --check accepts (2e-3 relative on every modal result).
+docs/calibration/sensitivity_elliptic_nose.json is the ``--bound nose_exponent=2,2
+--starts 1 --maxfev 20`` run: the best fit with the sheet's elliptic nose.
 """
 
 from __future__ import annotations
@@ -324,10 +330,10 @@ class Search:
 
     def __call__(self, x):
         x = np.clip(np.asarray(x, float), 0.0, 1.0)
-        key = tuple(np.round(x, 4))
+        hp = self.hull_z(np.round(x, 4))
+        key = tuple(round(float(v), 5) for v in hp.values())     # one entry per distinct hull
         if key in self.memo:
             return self.memo[key][0]
-        hp = self.hull_z(key)
         hull = make_hull(self.base, hp["max_radius_station"], hp["nose_exponent"],
                          hp["tail_power"])
         if hull is None or not TAIL_Q[0] <= hull.tail_exponent <= TAIL_Q[1]:
@@ -347,7 +353,7 @@ class Search:
         r = results(case.ship(_to_m(zm)), rings)
         tag = ""
         if self.best is None or J < self.best[0]:
-            self.best = (J, key, zm)
+            self.best = (J, hp, zm)
             tag = "  *best"
         log(f"hull {self.n:3d}: x_m/L {hp['max_radius_station']:.3f} n {hp['nose_exponent']:.2f}"
             f" p {hp['tail_power']:.2f} q {hull.tail_exponent:.3f} -> J {J:7.3f}  omega "
@@ -389,8 +395,7 @@ def run_search(args) -> int:
         minimize(search, np.array(x0, float), method="Nelder-Mead",
                  options={"maxfev": args.maxfev, "xatol": 5e-3, "fatol": 1e-3,
                           "initial_simplex": _simplex(np.array(x0, float))})
-    J, key, zm = search.best
-    hp = search.hull_z(key)
+    J, hp, zm = search.best
     hull = make_hull(base, hp["max_radius_station"], hp["nose_exponent"], hp["tail_power"])
     case = HullCase(base, hull)
     m_search = _to_m(zm)
@@ -433,9 +438,10 @@ def run_search(args) -> int:
         "ei_matched": ei,
         "hulls_evaluated": search.n,
     }
-    JSON_PATH.parent.mkdir(parents=True, exist_ok=True)
-    JSON_PATH.write_text(json.dumps(out, indent=1, default=float) + "\n")
-    log(f"wrote {JSON_PATH.relative_to(ROOT)}")
+    path = args.json or JSON_PATH
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    log(f"wrote {path}")
     _print_toml(ship)
     return 0
 
@@ -502,7 +508,17 @@ def main(argv=None) -> int:
     ap.add_argument("--starts", type=int, default=3, help="Nelder-Mead starts (best grid points)")
     ap.add_argument("--maxfev", type=int, default=30, help="hull evaluations per start")
     ap.add_argument("--quick", action="store_true", help="two grid points only (smoke test)")
+    ap.add_argument("--bound", action="append", default=[], metavar="NAME=LO,HI",
+                    help="override one search bound (sensitivity studies; never the shipped fit)")
+    ap.add_argument("--json", type=Path, default=None,
+                    help=f"where the search writes its result (default {JSON_PATH.name})")
     args = ap.parse_args(argv)
+    for b in args.bound:
+        name, _, rng = b.partition("=")
+        lo, hi = (float(v) for v in rng.split(","))
+        if name not in BOUNDS or not lo <= hi:
+            ap.error(f"--bound {b!r}: need one of {sorted(BOUNDS)} = lo,hi with lo <= hi")
+        BOUNDS[name] = (lo, hi)
     return run_check(args) if args.check else run_search(args)
 
 

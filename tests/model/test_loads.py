@@ -56,7 +56,9 @@ def test_ratio_is_the_curvature_criterion(model):
 def test_moments_vanish_towards_the_free_ends(model):
     *_, loads = model
     M_y, _ = loads.moments(np.array([0.0, 0.0, 1.0, 0.0]))
-    assert abs(M_y[0]) < 1e-3 * np.abs(M_y).max()       # measured 6e-5
+    # measured 1.4e-3 at the nose: the 66 kg nose cone on the first 2 m loads the first station
+    # (0.4 m from the tip); 6e-5 on skyship500_v0, which has no nose mass
+    assert abs(M_y[0]) < 3e-3 * np.abs(M_y).max()
     assert abs(M_y[-1]) < 1e-3 * np.abs(M_y).max()      # measured 1.3e-4
 
 

@@ -43,7 +43,8 @@ def test_ring_and_disc_section_inertia(skyship):
     g = Geometry(skyship)
     ring = dataclasses.replace(skyship.mass_components[0], mass=1000.0)  # the shell
     s = dataclasses.replace(skyship, mass_components=(ring,))
-    c = mass_cloud(Geometry(s))
+    g = Geometry(s)          # the shell-only ship's own stations (fewer breakpoints)
+    c = mass_cloud(g)
     e = g.stations.eps
     perim = np.sqrt((2 * np.pi * g.hull.radius(e)) ** 2 + g.hull.area_slope(e) ** 2)
     expect = 1000.0 * g.stations.integrate(perim * g.hull.radius(e) ** 2) / g.stations.integrate(
@@ -85,7 +86,9 @@ def test_free_free_orthogonality_and_roll_coupling(sky_summary, ellipsoid):
     np.testing.assert_allclose(ints.p, 0.0, atol=1e-8 * 77)
     np.testing.assert_allclose(ints.h[:, 1:], 0.0, atol=1e-8 * 4000)
     # ... but the low c.g. couples lateral bending and roll: h_x = -int z psi dm != 0
-    assert np.all(np.abs(ints.h[:2, 0]) > 10.0)
+    # (mode 2: 5.5 m kg^0.5, the short gondola of the issue 14 fit sits near its node; 200 for
+    # mode 1)
+    assert abs(ints.h[0, 0]) > 10.0 and abs(ints.h[1, 0]) > 1.0
     np.testing.assert_allclose(ints.h[2:, 0], 0.0, atol=1e-8)       # vertical modes: no roll
     g = Geometry(ellipsoid)
     c = mass_cloud(g)
