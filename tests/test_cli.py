@@ -43,12 +43,16 @@ def test_modes_text_and_plot(tmp_path, capsys):
     assert png.stat().st_size > 5000
 
 
-def test_modes_spheroid_method(capsys):
-    assert main(["modes", "--json", "--added-mass", "spheroid"]) == 0
+@pytest.mark.parametrize("airship, rel", [("skyship500_v0", 0.05), ("skyship500", 0.35)])
+def test_modes_spheroid_method(capsys, airship, rel):
+    """The equivalent spheroid (the paper's route) and the BEM on the actual hull agree within 5 %
+    on the stand-in hull; on the issue 14 hull (slender nose, full afterbody) the spheroid's
+    M_qq,11 is 31 % higher (1.02 against 0.78)."""
+    assert main(["modes", "--json", "--added-mass", "spheroid", "--airship", airship]) == 0
     spheroid = json.loads(capsys.readouterr().out)["M_qq"]
-    assert main(["modes", "--json"]) == 0
+    assert main(["modes", "--json", "--airship", airship]) == 0
     bem = json.loads(capsys.readouterr().out)["M_qq"]
-    assert spheroid != bem and spheroid[0][0] == pytest.approx(bem[0][0], rel=0.05)
+    assert spheroid != bem and spheroid[0][0] == pytest.approx(bem[0][0], rel=rel)
 
 
 def test_bad_airship_file_is_a_clear_error(tmp_path):
