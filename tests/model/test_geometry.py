@@ -77,10 +77,18 @@ def test_stations_have_breakpoints_and_integrate_polynomials():
 
 
 def test_fin_geometry(skyship, ellipsoid):
+    from airship_gym.model.added_mass import fin_outer_span
+    from airship_gym.params.io import load_airship
+
+    # [C-NR] 65 m^2 per fin, on the stand-in hull the planform was sized on (skyship500_v0)
+    assert Geometry(load_airship("skyship500_v0")).fins.area == pytest.approx(65.0, rel=0.02)
     g = Geometry(skyship)
-    # [C-NR] 65 m^2 per fin. The planform was sized on the stand-in hull (65.9 m^2 there); the
-    # issue 14 hull is slimmer at the fin roots, which exposes 66.7 m^2
-    assert g.fins.area == pytest.approx(65.0, rel=0.03)
+    # on the issue 14 hull (slimmer at the roots) the same planform exposes more area: the
+    # quadrature's area against the strip integral of the exposed span s(eps) - R(eps)
+    f = g.fins
+    e = np.linspace(f.root_le, f.root_te, 20001)
+    span = fin_outer_span(g, e) - g.hull.radius(e)
+    assert g.fins.area == pytest.approx(np.trapezoid(span, e), rel=1e-4)
     # The Gauss rule (theta substitution at the leading-edge singularity) against a brute-force
     # midpoint rule of the same integral int int DCp_alpha(xi) |J| dxi dsigma, written with the
     # other substitution xi = u^2: DCp_alpha dxi = 8 sqrt(1 - u^2) du.

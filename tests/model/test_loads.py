@@ -53,12 +53,15 @@ def test_ratio_is_the_curvature_criterion(model):
     assert where[0] == where[1] and loads.eps[0] <= where[0] <= loads.eps[-1]
 
 
-def test_moments_vanish_towards_the_free_ends(model):
-    *_, loads = model
+@pytest.mark.parametrize("name, nose", [("skyship500_v0", 1e-3), ("skyship500", 3e-3)])
+def test_moments_vanish_towards_the_free_ends(name, nose):
+    """The free ends carry no moment. skyship500_v0 (no nose mass): 6e-5 of the peak at the
+    first load station. skyship500 (issue 14) has a 66 kg nose cone on the first 2 m, whose
+    inertia loads the first station (measured 1.4e-3): a physical moment, bounded separately."""
+    geom = Geometry(load_airship(name))
+    loads = bending_loads(geom, beam_modes(geom, mass_cloud(geom), 2))
     M_y, _ = loads.moments(np.array([0.0, 0.0, 1.0, 0.0]))
-    # measured 1.4e-3 at the nose: the 66 kg nose cone on the first 2 m loads the first station
-    # (0.4 m from the tip); 6e-5 on skyship500_v0, which has no nose mass
-    assert abs(M_y[0]) < 3e-3 * np.abs(M_y).max()
+    assert abs(M_y[0]) < nose * np.abs(M_y).max()
     assert abs(M_y[-1]) < 1e-3 * np.abs(M_y).max()      # measured 1.3e-4
 
 
