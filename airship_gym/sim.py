@@ -171,7 +171,8 @@ class Simulator:
             want_w = (nb, self.n_wind, 3) if batch else (self.n_wind, 3)
             if wind.shape != want_w:
                 raise SimulationError(f"wind must have shape {want_w} (c.v., viscous stations,"
-                                      f" fin quarter chords; NED m/s), got {wind.shape}")
+                                      f" fin quarter chords, strip stations; NED m/s), got "
+                                      f"{wind.shape}")
         return x, u, gen, wind
 
     def _finite(self, x, u, gen, wind):
@@ -237,6 +238,7 @@ class Simulator:
 
     def aerodynamic(self, x, u, wind=None) -> np.ndarray:
         """F_AD, M_AD, Q_AD of Eq. (10) (potential nonlinear + viscous + fins + hull due to
-        fins + axial drag), as plotted in the paper's Figs. 9 and 11."""
+        fins + axial drag), as plotted in the paper's Figs. 9 and 11, plus the gust strip load
+        (zero in a uniform wind)."""
         b = self.force_breakdown(x, u, wind)
-        return sum(b[k] for k in ("potential", "viscous", "fins", "hull_fins", "axial"))
+        return sum(b[k] for k in ("potential", "viscous", "fins", "hull_fins", "axial", "gust"))

@@ -1,7 +1,8 @@
 """Wind along the hull: steady wind, Dryden turbulence and discrete gusts, frozen in space.
 
 The dynamics take the wind as an explicit argument, one NED velocity per wind point (the
-c.v., the viscous stations and the fin quarter chords; :func:`wind_points_x`). The models here
+c.v., the viscous stations, the fin quarter chords and the strip stations from the nose to
+eps_V; :func:`wind_points_x`). The models here
 are fields over the distance ``s`` flown along the mean track (Taylor's frozen turbulence): a
 point at body x (positive toward the nose) sits at s_cv + x, so the nose meets every feature
 x_nose / V before the c.v. and a gust runs down the hull from nose to tail. No random state is
@@ -49,8 +50,9 @@ FT = 0.3048   # m
 
 def wind_points_x(c) -> np.ndarray:
     """Body x [m] of the wind points of model constants ``c``, in the order the dynamics take
-    them: the c.v., the viscous stations, the fin quarter-chord centres."""
-    return np.concatenate([[0.0], np.asarray(c.xv), np.asarray(c.rc4)[:, 0]])
+    them: the c.v., the viscous stations, the fin quarter-chord centres, the strip stations of
+    the gust term (nose to eps_V)."""
+    return np.concatenate([[0.0], np.asarray(c.xv), np.asarray(c.rc4)[:, 0], np.asarray(c.xg)])
 
 
 def _track_to_ned(comp, track):

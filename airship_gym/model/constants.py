@@ -8,7 +8,9 @@ direction d_i of :func:`structure.shape_directions`.
 
 Wind points (the ``wind_e`` argument of the dynamics, NED [m/s], shape (n_wind, 3)):
 row 0 the c.v. (used by the potential-flow and hull axial-drag terms), rows 1..n_v the viscous
-stations from eps_V to the tail, then one row per fin quarter-chord centre.
+stations from eps_V to the tail, then one row per fin quarter-chord centre, then the n_g strip
+stations from the nose to eps_V (the gust strip load, :mod:`forces.gust_strip`; appended last
+so that the earlier rows keep their places).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from airship_gym.model.added_mass import added_mass, spheroid_added_mass
-from airship_gym.model.geometry import Geometry
+from airship_gym.model.geometry import Geometry, make_stations
 from airship_gym.model.packed import pack
 from airship_gym.model.structure import beam_modes, mass_cloud, modal_integrals
 from airship_gym.params.io import load_airship
@@ -28,7 +30,15 @@ __all__ = ["ModelConstants", "build", "TERMS", "VARIANTS", "in_air_max_frequency
 
 VARIANTS = ("flexible", "rigid", "quasi_static")
 TERMS = ("gravity", "buoyancy", "thrust", "potential", "viscous", "fins", "hull_fins", "axial",
-         "controls")
+         "controls", "gust")
+
+# Strip stations of the gust term from the nose to eps_V (forces/gust_strip.py): composite
+# Gauss-Legendre, GUST_ELEMENTS elements of GUST_GAUSS points, split at x_m (the kink of
+# dS/deps). [E] from the convergence measurement in tests/model/test_gust_strip.py: over the
+# passage of the environments' shortest gust (d_m = 20 m) the forebody force and Q of 8 x 4
+# stations differ from the 480-station hull rule by 1.1e-4 of their peaks (10 x 4: 5e-5);
+# 32 stations keep the extra cost of the wind points small.
+GUST_ELEMENTS, GUST_GAUSS = 8, 4
 
 
 class ModelConstants(NamedTuple):
@@ -72,6 +82,11 @@ class ModelConstants(NamedTuple):
     dpsiv: np.ndarray       # (N, n_v) dpsi_i/dx
     k21: float              # k2 - k1 (from M_rr)
     etaCDC: float           # eta C_DC
+    ### Gust strip load (forces/gust_strip.py), strip stations from the nose to eps_V
+    xg: np.ndarray          # (n_g,) body x of the stations
+    wg: np.ndarray          # (n_g,) quadrature weights
+    dSg: np.ndarray         # (n_g,) dS/deps
+    psig: np.ndarray        # (N, n_g) psi_i
     ### Fins (Eqs. 25-28, 31)
     nF: np.ndarray          # (n_f, 3) normals
     rc4: np.ndarray         # (n_f, 3) quarter-chord centres
@@ -173,6 +188,9 @@ def build(ship: Airship | str = "skyship500", variant: str = "flexible", n_modes
 
     visc = st.eps >= ship.hull.viscous_start
     ev = st.eps[visc]
+    e_V = ship.hull.viscous_start
+    strip = make_stations(e_V, [hull.x_m] if hull.x_m < e_V else [], GUST_ELEMENTS, GUST_GAUSS)
+    eg = strip.eps
     e_c4, _ = fins.quarter_chord_centre()
     wq = fins.w_lift * fins.hull_factor()
     xq = geom.x_of(fins.eps_q)
@@ -203,6 +221,8 @@ def build(ship: Airship | str = "skyship500", variant: str = "flexible", n_modes
         psiv=arr(modes.psi(ev)), dpsiv=arr(modes.psi(ev, deriv=1, wrt="x")),
         k21=float((am.M_rr[1, 1] - am.M_rr[0, 0]) / (rho * V)),
         etaCDC=a.crossflow_efficiency * a.crossflow_drag_coefficient,
+        xg=geom.x_of(eg), wg=strip.w, dSg=hull.area_slope(eg),
+        psig=arr(modes.psi(eg)).reshape(N, -1),
         nF=arr(fins.normal).reshape(-1, 3), rc4=geom.fin_quarter_chord_positions().reshape(-1, 3),
         psic4=modes.psi([e_c4])[:, 0], dpsic4=modes.psi([e_c4], deriv=1, wrt="x")[:, 0],
         fin_lift=float(wq.sum()), fin_x1=float(wq @ xq), fin_s1=float(wq @ fins.s_q),

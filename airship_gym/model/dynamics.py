@@ -38,7 +38,8 @@ with every external force off the energy T + 1/2 q^T K q and the inertial moment
 * flexible: (M_sys + M_AT(q)) w_dot = -[0, 0, K q] + [F_I, M_I, Q_I] + sum of the terms.
 * rigid: q = qd = 0 in every term, the 6x6 rigid block only, q stays 0 (Li & Nahon).
 * quasi_static: rigid inertia, gravity, buoyancy, thrust and controls; the aerodynamic terms
-  (potential flow, viscous, fins, hull due to fins, axial drag) at the static deformation q_s
+  (potential flow, viscous, fins, hull due to fins, axial drag, gust strip load) at the static
+  deformation q_s
   of Eq. (34), solved at every evaluation (:func:`quasi_static_q`), with qd = 0.
 
 ``c`` in the compiled functions is the constant buffer ``ModelConstants.pk`` (:mod:`packed`).
@@ -56,6 +57,7 @@ from airship_gym.model.forces.axial_drag import axial_drag
 from airship_gym.model.forces.controls import controls
 from airship_gym.model.forces.fins import fin_incidence_into, fins, hull_due_to_fins
 from airship_gym.model.forces.gravity_buoyancy import buoyancy, gravity
+from airship_gym.model.forces.gust_strip import gust_strip
 from airship_gym.model.forces.hull_viscous import hull_viscous
 from airship_gym.model.forces.potential_flow import add_added_mass_matrix, potential_nonlinear
 from airship_gym.model.forces.thrust import thrust
@@ -63,6 +65,7 @@ from airship_gym.model.kinematics import dcm_body_to_ned, dcm_into
 from airship_gym.model.packed import (
     MASS,
     N_F,
+    N_G,
     N_MODES,
     N_V,
     O_C,
@@ -85,12 +88,14 @@ __all__ = ["derivatives", "derivatives_into", "work_size", "term_forces", "quasi
            "system_mass_matrix", "inertial", "inertia_parts", "solve_spd", "n_wind_points"]
 
 # rows of term_forces: TERMS of constants.py, then the inertial term
-T_GRAV, T_BUOY, T_THRUST, T_POT, T_VISC, T_FINS, T_HF, T_AXIAL, T_CTRL, T_INERTIAL = range(10)
-N_ROWS = 10
+T_GRAV, T_BUOY, T_THRUST, T_POT, T_VISC, T_FINS, T_HF, T_AXIAL, T_CTRL, T_GUST, T_INERTIAL = \
+    range(11)
+N_ROWS = 11
 
 
 def n_wind_points(c) -> int:
-    return 1 + c.xv.shape[0] + c.nF.shape[0]
+    """Rows of ``wind_e``: the c.v., the viscous stations, the fins, the strip stations."""
+    return 1 + c.xv.shape[0] + c.nF.shape[0] + c.xg.shape[0]
 
 
 @njit(cache=True, inline="always")
@@ -281,8 +286,8 @@ def inertial(v0, omega, q, qd, c):
 
 @njit(cache=True, inline="always")
 def _air_relative(vrel, v0, R, wind_e):
-    """Body velocity relative to the air at every wind point (c.v., viscous stations, fins):
-    vrel = v0 - R^T w, (n_wind, 3)."""
+    """Body velocity relative to the air at every wind point (c.v., viscous stations, fins,
+    strip stations): vrel = v0 - R^T w, (n_wind, 3)."""
     nw = wind_e.shape[0]
     for j in range(nw):
         w0, w1, w2 = wind_e[j, 0], wind_e[j, 1], wind_e[j, 2]
@@ -302,9 +307,9 @@ def _gravity_buoyancy(out, gx, gy, gz, q, c):
 
 @njit(cache=True, inline="always")
 def _aero_terms(out, vrel, omega, q, qd, c, fs, g):
-    """Potential flow, viscous, fins, hull due to fins and axial drag into their rows of
-    ``out``; fills ``fs`` (n_f, 5) with the fins' incidence state (fin_incidence_into);
-    ``g`` (12,) is scratch space for the potential-flow term."""
+    """Potential flow, viscous, fins, hull due to fins, axial drag and the gust strip load into
+    their rows of ``out``; fills ``fs`` (n_f, 5) with the fins' incidence state
+    (fin_incidence_into); ``g`` (12,) is scratch space for the potential-flow term."""
     oEn = int(c[O_ENABLED])
     fin_incidence_into(fs, vrel, omega, q, qd, c)
     if c[oEn + T_POT] != 0.0:
@@ -317,6 +322,8 @@ def _aero_terms(out, vrel, omega, q, qd, c, fs, g):
         hull_due_to_fins(out, T_HF, fs, q, c)
     if c[oEn + T_AXIAL] != 0.0:
         axial_drag(out, T_AXIAL, vrel, fs, q, c)
+    if c[oEn + T_GUST] != 0.0:
+        gust_strip(out, T_GUST, vrel, q, c)
 
 
 @njit(cache=True, inline="always")
@@ -328,7 +335,7 @@ def _static_residual(r, rows, q, Qfix, vrel, omega, zero, c, fs, g):
     _aero_terms(rows, vrel, omega, q, zero, c, fs, g)
     for i in range(n2):
         s = -Qfix[i] - rows[T_POT, 6 + i] - rows[T_VISC, 6 + i] - rows[T_FINS, 6 + i] \
-            - rows[T_HF, 6 + i]
+            - rows[T_HF, 6 + i] - rows[T_GUST, 6 + i]
         for k in range(n2):
             s += c[oK + n2 * i + k] * q[k]
         r[i] = s
@@ -338,7 +345,7 @@ def _static_residual(r, rows, q, Qfix, vrel, omega, zero, c, fs, g):
 def quasi_static_q(vrel, omega, gx, gy, gz, c):
     """Static deformation of Eq. (34) with qd = 0::
 
-        K q = u0 M_sr v + u0^2 M_ss q + Q_V(q) + Q_F(q) + Q_H(F)(q) + Q_G + Q_AS
+        K q = u0 M_sr v + u0^2 M_ss q + Q_V(q) + Q_F(q) + Q_H(F)(q) + Q_G + Q_AS (+ Q_gust)
 
     solved by Newton's method with a forward-difference Jacobian (2N extra evaluations of the
     aerodynamic terms per iteration). A plain fixed-point iteration on the nonlinear terms was
@@ -425,13 +432,13 @@ def work_size(c):
     """Length of the work array of :func:`derivatives_into` (its layout is in that function)."""
     n2 = 2 * int(c[N_MODES])
     n = 6 + n2
-    nw = 1 + int(c[N_V]) + int(c[N_F])
+    nw = 1 + int(c[N_V]) + int(c[N_F]) + int(c[N_G])
     return 9 + N_ROWS * n + n + n * n + 3 * nw + 5 * int(c[N_F]) + 12 + (12 + 3 * n2) + n2
 
 
 @njit(cache=True)
 def term_forces(x, u, wind_e, c):
-    """Every term's [F, M, Q] at state x, (10, 6+2N): rows in the order of constants.TERMS,
+    """Every term's [F, M, Q] at state x, (11, 6+2N): rows in the order of constants.TERMS,
     then the inertial term. Also returns the elastic coordinates the aerodynamic terms used
     (q itself, zeros for rigid, q_s for quasi_static) and whether q_s converged."""
     n2 = 2 * int(c[N_MODES])

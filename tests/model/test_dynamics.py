@@ -185,8 +185,9 @@ def test_packed_buffer_layout(flex):
         assert getattr(packed, special.get(name, name.upper())) == i, name
     n_s = len(packed.SCALARS)
     fields = flex._asdict() | {"n_v": flex.xv.shape[0], "n_f": flex.nF.shape[0],
-                               "n_t": flex.rT.shape[0]}
+                               "n_t": flex.rT.shape[0], "n_g": flex.xg.shape[0]}
     fields["vtab"] = packed.viscous_table(fields)
+    fields["gtab"] = packed.gust_table(fields)
     for name in packed.SCALARS:
         assert flex.pk[getattr(packed, special.get(name, name.upper()))] == float(fields[name])
     for j, name in enumerate(packed.ARRAYS):
