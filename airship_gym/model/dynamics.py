@@ -307,35 +307,35 @@ def _gravity_buoyancy(out, gx, gy, gz, q, c):
 
 @njit(cache=True, inline="always")
 def _aero_terms(out, vrel, omega, q, qd, c, fs, g):
-    """Potential flow, viscous, fins, hull due to fins, axial drag and the gust strip load into
-    their rows of ``out``; fills ``fs`` (n_f, 5) with the fins' incidence state
-    (fin_incidence_into); ``g`` (12,) is scratch space for the potential-flow term."""
+    """Potential flow, viscous, fins, hull due to fins and axial drag into their rows of
+    ``out``; fills ``fs`` (n_f, 5) with the fins' incidence state (fin_incidence_into);
+    ``g`` (12,) is scratch space for the potential-flow term. (The gust strip load is added
+    by the callers: its Q does not depend on q, so the quasi-static solve takes it once.)"""
     oEn = int(c[O_ENABLED])
     fin_incidence_into(fs, vrel, omega, q, qd, c)
     if c[oEn + T_POT] != 0.0:
         potential_nonlinear(out, T_POT, vrel, omega, q, qd, c, g)
     if c[oEn + T_VISC] != 0.0:
-        hull_viscous(out, T_VISC, vrel, omega, q, qd, c)
+        hull_viscous(out, T_VISC, vrel, omega, q, qd, c, c[oEn + T_GUST] != 0.0)
     if c[oEn + T_FINS] != 0.0:
         fins(out, T_FINS, fs, q, c)
     if c[oEn + T_HF] != 0.0:
         hull_due_to_fins(out, T_HF, fs, q, c)
     if c[oEn + T_AXIAL] != 0.0:
         axial_drag(out, T_AXIAL, vrel, fs, q, c)
-    if c[oEn + T_GUST] != 0.0:
-        gust_strip(out, T_GUST, vrel, q, c)
 
 
 @njit(cache=True, inline="always")
 def _static_residual(r, rows, q, Qfix, vrel, omega, zero, c, fs, g):
-    """r = K q - Q_fix - Q_aero(q) of Eq. (34) (qd = 0), into r (2N,)."""
+    """r = K q - Q_fix - Q_aero(q) of Eq. (34) (qd = 0), into r (2N,); Q_fix holds the
+    q-independent parts (gravity, buoyancy, the gust strip load)."""
     n2 = 2 * int(c[N_MODES])
     oK = int(c[O_K])
     rows[:] = 0.0
     _aero_terms(rows, vrel, omega, q, zero, c, fs, g)
     for i in range(n2):
         s = -Qfix[i] - rows[T_POT, 6 + i] - rows[T_VISC, 6 + i] - rows[T_FINS, 6 + i] \
-            - rows[T_HF, 6 + i] - rows[T_GUST, 6 + i]
+            - rows[T_HF, 6 + i]
         for k in range(n2):
             s += c[oK + n2 * i + k] * q[k]
         r[i] = s
@@ -360,7 +360,9 @@ def quasi_static_q(vrel, omega, gx, gy, gz, c):
     q = np.zeros(n2)
     rows = np.zeros((N_ROWS, n))
     _gravity_buoyancy(rows, gx, gy, gz, zero, c)
-    Qfix = rows[T_GRAV, 6:] + rows[T_BUOY, 6:]
+    if c[int(c[O_ENABLED]) + T_GUST] != 0.0:
+        gust_strip(rows, T_GUST, vrel, zero, c)       # its Q does not depend on q
+    Qfix = rows[T_GRAV, 6:] + rows[T_BUOY, 6:] + rows[T_GUST, 6:]
     r = np.empty(n2)
     r2 = np.empty(n2)
     J = np.empty((n2, n2))
@@ -417,6 +419,8 @@ def _fill_rows(out, x, u, wind_e, R, c, vrel, fs, g, ip, zq):
     if c[oEn + T_THRUST] != 0.0:
         thrust(out, T_THRUST, u, q, c)
     _aero_terms(out, vrel, omega, q_aero, qd, c, fs, g)
+    if c[oEn + T_GUST] != 0.0:
+        gust_strip(out, T_GUST, vrel, q_aero, c)
     if c[oEn + T_CTRL] != 0.0:
         if variant == 2:
             # q0 at each fin from its local velocity (Eq. 11) with the rigid-body q = 0

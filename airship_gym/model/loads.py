@@ -111,8 +111,9 @@ class GustStripLoad:
     psi: np.ndarray
 
     def generalised(self) -> np.ndarray:
-        """[F, M, Q] (6 + 2N,) of the load on the undeformed hull (the compiled term's row
-        at q = 0)."""
+        """[F, M, Q] (6 + 2N,) of the load on the undeformed hull: at q = 0, the compiled
+        "gust" row (strip stations) plus the change of the "viscous" row (the viscous
+        stations' share, added there)."""
         fw = self.f * self.w[:, None]
         N = self.psi.shape[0]
         out = np.zeros(6 + 2 * N)

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from airship_gym.model.constants import GUST_ELEMENTS, GUST_GAUSS, build
-from airship_gym.model.dynamics import T_GUST, derivatives, quasi_static_q, term_forces
+from airship_gym.model.dynamics import T_GUST, T_VISC, derivatives, quasi_static_q, term_forces
 from airship_gym.model.geometry import Geometry, lamb_k_factors
-from airship_gym.model.loads import gust_strip_load, section_moments
+from airship_gym.model.loads import GustStripLoad, gust_strip_load, section_moments
 from airship_gym.model.structure import beam_modes, mass_cloud
 from airship_gym.params.io import load_airship
 from airship_gym.sim import Simulator
@@ -74,15 +74,22 @@ def test_no_wind_and_uniform_wind_change_nothing(models, variant):
 
 
 def test_compiled_term_is_the_sum_of_the_station_loads(models):
-    """The compiled row equals the integrals of the NumPy per-station load (loads.py), and
-    the load is f = u rho (k2 - k1) dS/deps R^T (w - w_cv) at every station."""
-    c = models["rigid"]
+    """The compiled load (the "gust" row, the strip stations, plus the change of the
+    "viscous" row, the viscous stations' share) equals the integrals of the NumPy
+    per-station load (loads.py), and the load is f = u rho (k2 - k1) dS/deps R^T (w - w_cv)
+    at every station."""
+    c, off = models["rigid"], models["rigid_off"]
     rng = np.random.default_rng(3)
     sim, x, u = _state(c, rng, moving=False)
     wind = rng.normal(size=(sim.n_wind, 3)) * 3.0
     rows, _, _ = term_forces(x, u, wind, c.pk)
+    rows_off, _, _ = term_forces(x, u, wind, off.pk)
     ld = gust_strip_load(c, x, wind)
-    np.testing.assert_allclose(rows[T_GUST], ld.generalised(), rtol=1e-12, atol=1e-9)
+    ng = c.xg.size
+    fore = GustStripLoad(ld.x[:ng], ld.w[:ng], ld.f[:ng], ld.psi[:, :ng])
+    np.testing.assert_allclose(rows[T_GUST], fore.generalised(), rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(rows[T_GUST] + rows[T_VISC] - rows_off[T_VISC],
+                               ld.generalised(), rtol=1e-9, atol=1e-6)
     assert rows[T_GUST, 0] == 0.0 and rows[T_GUST, 3] == 0.0      # lateral load, q = 0
     # one station by hand: the first strip station, nearest the nose
     from airship_gym.model.kinematics import dcm_body_to_ned
@@ -138,6 +145,7 @@ def test_bending_moment_in_a_1_minus_cos_gust_against_a_rigid_spheroid_hand_calc
     (independent of the model's BEM-free spheroid added masses and of its quadrature)."""
     ship = load_airship("ellipsoid_test")
     c = build(ship, "rigid", added_mass_method="spheroid")
+    off = build(ship, "rigid", added_mass_method="spheroid", terms={"gust": False})
     sim = Simulator(c)
     uu = 20.0
     x = sim.layout.state(v_b=(uu, 0.0, 0.0))
@@ -183,9 +191,12 @@ def test_bending_moment_in_a_1_minus_cos_gust_against_a_rigid_spheroid_hand_calc
         np.testing.assert_allclose(M[:, 0], want_M, rtol=0, atol=2e-3 * scale)
         worst = max(worst, np.abs(M[:, 0] - want_M).max() / scale)
         np.testing.assert_allclose(M[:, 1], 0.0, atol=1e-12 * scale)
-        # the whole body: the compiled term's force and pitching moment about the c.v.
-        rows, _, _ = term_forces(x, np.zeros(sim.layout.n_u), wind, c.pk)
-        np.testing.assert_allclose(rows[T_GUST, 2], V[-1, 1], rtol=1e-12, atol=1e-9)
+        # the whole body: the compiled load (gust row + the viscous row's change)
+        u0 = np.zeros(sim.layout.n_u)
+        rows, _, _ = term_forces(x, u0, wind, c.pk)
+        rows_off, _, _ = term_forces(x, u0, wind, off.pk)
+        total = rows[T_GUST, 2] + rows[T_VISC, 2] - rows_off[T_VISC, 2]
+        np.testing.assert_allclose(total, V[-1, 1], rtol=1e-9, atol=1e-9 * scale)
     assert worst < 2e-3        # measured 3e-5 (quadrature of the 4-point strip rule)
 
 

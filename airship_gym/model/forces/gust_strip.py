@@ -40,55 +40,45 @@ The fins' strip added mass is not included: the fins' gust load is in the fin li
 Eqs. (25)-(28), which reads the wind at each fin's quarter chord.
 
 Stations: a composite Gauss-Legendre rule from the nose to eps_V (``gtab``, rows
-1 + n_v + n_f .. of ``vrel``) and the viscous stations from eps_V to the tail (``vtab``, rows
-1 .. n_v). The axial relative speed u is the station's own (as in Eq. 21). Force and moment
-are the integrals of f and (r + u_el) x f, Q_i = int f . Psi_i (as Eq. 23), with the elastic
-displacement u_el in the moment as in the viscous term.
+1 + n_v + n_f .. of ``vrel``), in the term's own row ("gust"), and the viscous stations from
+eps_V to the tail (``vtab``, rows 1 .. n_v), where f_g is added inside the viscous term's
+station loop (no second pass over its 72 stations; measured in alternation, a non-uniform
+wind: evaluations at 0.80 of the old model's rate with a separate loop, 0.90 with this), i.e.
+in the "viscous" row: with this term on, the potential crossflow part of Eq. (21) reads the
+c.v. wind. The axial relative speed u is the
+station's own (as in Eq. 21). Force and moment are the integrals of f and (r + u_el) x f,
+Q_i = int f . Psi_i (as Eq. 23), with the elastic displacement u_el in the moment as in the
+viscous term.
 """
 
 from __future__ import annotations
 
 from airship_gym._jit import njit
 from airship_gym.model.kinematics import add_wrench
-from airship_gym.model.packed import N_F, N_G, N_MODES, N_V, O_GTAB, O_VTAB
+from airship_gym.model.packed import N_F, N_G, N_MODES, N_V, O_GTAB
 
 
 @njit(cache=True, inline="always")
-def gust_strip(out, row, vrel, q, c):
-    """f_g of the module docstring at the strip and viscous stations into out[row].
-
-    ``vrel`` (n_wind, 3): body velocity relative to the air at the wind points (row 0 the c.v.;
-    vrel[0] - vrel[j] = R^T (w_j - w_cv)). Stations where the wind equals the c.v. wind
-    contribute nothing (an exact zero: a uniform wind leaves ``out`` unchanged)."""
-    N = int(c[N_MODES])
-    nv = int(c[N_V])
-    ng = int(c[N_G])
-    j0 = 1 + nv + int(c[N_F])      # first strip-station row of vrel
-    oT, oG = int(c[O_VTAB]), int(c[O_GTAB])
-    wv = 3 + 2 * N                 # row lengths of the tables (packed)
-    wg = 2 + N
-    cy, cz = vrel[0, 1], vrel[0, 2]
+def _stations(out, row, vrel, q, c, o0, width, pcol, j0, n, N, cy, cz):
+    """f_g at the n stations of one table (rows of ``width`` from ``o0``: x, the coefficient
+    rho (k2 - k1) dS/deps w, ..., psi_1..psi_N from column ``pcol``) with the wind rows
+    j0 .. j0 + n - 1 of ``vrel``: Q into out[row]; returns (F_y, F_z, M_x, M_y, M_z, loaded)."""
     Fy = Fz = Mx = My = Mz = 0.0
-    touched = False
-    for k in range(ng + nv):
-        if k < ng:
-            j = j0 + k
-            o = oG + wg * k
-            op = o + 2
-        else:
-            j = 1 + (k - ng)
-            o = oT + wv * (k - ng)
-            op = o + 3
+    loaded = False
+    for k in range(n):
+        j = j0 + k
         gy = cy - vrel[j, 1]
         gz = cz - vrel[j, 2]
         if gy == 0.0 and gz == 0.0:
             continue
-        touched = True
+        loaded = True
+        o = o0 + width * k
         s = c[o + 1] * vrel[j, 0]
         fy = s * gy
         fz = s * gz
         x = c[o]
         uy = uz = 0.0
+        op = o + pcol
         for i in range(N):
             ps = c[op + i]
             uy += q[i] * ps
@@ -100,5 +90,24 @@ def gust_strip(out, row, vrel, q, c):
         Mx += uy * fz - uz * fy
         My -= x * fz
         Mz += x * fy
-    if touched:
-        add_wrench(out, row, 0.0, Fy, Fz, Mx, My, Mz)
+    return Fy, Fz, Mx, My, Mz, loaded
+
+
+@njit(cache=True, inline="always")
+def gust_strip(out, row, vrel, q, c):
+    """f_g of the module docstring at the strip stations (nose to eps_V) into out[row]; at
+    the viscous stations f_g is added to the viscous row by :func:`hull_viscous`.
+
+    ``vrel`` (n_wind, 3): body velocity relative to the air at the wind points (row 0 the c.v.;
+    vrel[0] - vrel[j] = R^T (w_j - w_cv)). Stations where the wind equals the c.v. wind
+    contribute nothing (an exact zero: a uniform wind leaves ``out`` unchanged). Q_i does not
+    depend on q (only M_x does), which the quasi-static solve uses."""
+    N = int(c[N_MODES])
+    nv = int(c[N_V])
+    cy, cz = vrel[0, 1], vrel[0, 2]
+    # the strip stations (packed.gust_table) at wind rows 1 + n_v + n_f ..; the viscous
+    # stations' share is added inside the viscous term (hull_viscous, its ``gust`` flag)
+    a = _stations(out, row, vrel, q, c, int(c[O_GTAB]), 2 + N, 2, 1 + nv + int(c[N_F]),
+                  int(c[N_G]), N, cy, cz)
+    if a[5]:
+        add_wrench(out, row, 0.0, a[0], a[1], a[2], a[3], a[4])

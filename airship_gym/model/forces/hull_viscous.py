@@ -10,7 +10,7 @@ from airship_gym.model.packed import N_MODES, N_V, O_VTAB
 
 
 @njit(cache=True, inline="always")
-def hull_viscous(out, row, vrel, omega, q, qd, c):
+def hull_viscous(out, row, vrel, omega, q, qd, c, gust):
     """Eq. (21) at every viscous station with its own local velocity (Eq. 11).
 
     ``vrel`` (n_wind, 3): body velocity relative to the air at the wind points; rows 1..n_v are
@@ -26,12 +26,20 @@ def hull_viscous(out, row, vrel, omega, q, qd, c):
     Written with scalars: with Psi_i = psi_i e_y (lateral) and Psi_{N+i} = psi_i e_z
     (vertical), u = (0, u_y, u_z) and omega x r = (0, r x, -q x). Constants: one row per
     station of :func:`packed.viscous_table` (x, the two coefficients of f, psi_i, dpsi_i/dx).
+
+    ``gust`` (the gust strip term on, :mod:`forces.gust_strip`): the potential crossflow part
+    (the (k2 - k1) coefficient) reads the lateral wind at the c.v., not the local one. That is
+    the gust strip load f_g at these stations, u rho (k2 - k1) dS/deps R^T (w_cv - w) with
+    the sign of this coefficient, added here as + c1 u0 g, g = vrel_cv - vrel_local (lateral),
+    so that it costs no second loop; g is exactly 0 in a uniform wind, which leaves f
+    unchanged bit for bit.
     """
     N = int(c[N_MODES])
     nv = int(c[N_V])
     oT = int(c[O_VTAB])
     w = 3 + 2 * N           # row length of the station table (packed.viscous_table)
     q_, r_ = omega[1], omega[2]
+    cy, cz = vrel[0, 1], vrel[0, 2]
     Fy = Fz = Mx = My = Mz = 0.0
     for j in range(nv):
         o = oT + w * j
@@ -51,6 +59,10 @@ def hull_viscous(out, row, vrel, omega, q, qd, c):
         s = -c[o + 1] * u0 + c[o + 2] * lat
         fy = -vy * s
         fz = -vz * s
+        if gust:
+            p = c[o + 1] * u0
+            fy += p * (cy - vrel[1 + j, 1])
+            fz += p * (cz - vrel[1 + j, 2])
         Fy += fy
         Fz += fz
         Mx += uy * fz - uz * fy
