@@ -197,7 +197,7 @@ def test_bending_moment_in_a_1_minus_cos_gust_against_a_rigid_spheroid_hand_calc
         rows_off, _, _ = term_forces(x, u0, wind, off.pk)
         total = rows[T_GUST, 2] + rows[T_VISC, 2] - rows_off[T_VISC, 2]
         np.testing.assert_allclose(total, V[-1, 1], rtol=1e-9, atol=1e-9 * scale)
-    assert worst < 2e-3        # measured 3e-5 (quadrature of the 4-point strip rule)
+    assert worst < 2e-3        # measured 3.9e-4 (quadrature of the 4-point strip rule)
 
 
 def test_strip_stations_converge():
