@@ -1,4 +1,5 @@
-"""Command line: ``airship-gym modes | simulate | stability | et-sweep | bode | report``.
+"""Command line: ``airship-gym modes | simulate | stability | et-sweep | bode | report |
+uncertainty``.
 
 Bad input is an argparse-style error (``airship-gym <command>: error: argument --x: ...``, exit
 code 2) before any physics runs: every numeric option is parsed by one of the ``type=`` helpers
@@ -35,6 +36,7 @@ MAX_SCALE = 1e4              # [bound] x the file's ET; the loader's ET bound is
 MAX_DURATION = 3600.0        # [bound] s: one hour of flight is 360,001 CSV rows at 100 Hz
 MIN_DURATION = 0.01          # s: one output row interval (run_case's control_dt)
 MAX_WORKERS = 256
+MAX_SAMPLES = 100_000        # [bound] Monte Carlo draws (~7-60 s each, one checkpoint line each)
 
 
 def _interval(lo: float, hi: float, lo_open: bool) -> str:
@@ -229,6 +231,40 @@ def _report(args) -> int:
     return 0
 
 
+def _uncertainty(args) -> int:
+    from airship_gym.analysis.uncertainty import (
+        Settings,
+        format_summary,
+        plot_study,
+        ranges_of,
+        run_study,
+        source_text,
+        summarise,
+    )
+
+    text, ship = source_text(args.airship)
+    ranges = ranges_of(ship)
+    settings = Settings(speeds=tuple(float(v) for v in args.speeds),
+                        quasi_static=args.quasi_static, gust=not args.no_gust)
+    out = args.out or args.plot or "out/uncertainty"
+    study = run_study(text, ranges, args.samples, args.seed, out, settings, jobs=args.jobs,
+                      resume=args.resume, progress=not args.no_progress)
+    summary = summarise(study, ranges, settings)
+    summary["seed"] = args.seed
+    summary["computed_runs"] = study["computed"]
+    summary["checkpoint"] = str(Path(out) / "runs.jsonl")
+    Path(out, "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(format_summary(summary))
+    if args.plot:
+        for p in plot_study(summary, study, args.plot):
+            if not args.json:
+                print(f"wrote {p}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``airship-gym`` argument parser (parsing validates every numeric option)."""
     speeds = grid("speeds", "speed", lo=0.0, hi=MAX_SPEED, unit="m/s", max_count=MAX_SPEEDS)
@@ -294,6 +330,31 @@ def build_parser() -> argparse.ArgumentParser:
                    help="as for stability")
     r.add_argument("--airship", default="skyship500")
     r.set_defaults(func=_report, outputs=(("--out", "out", "dir"),))
+    u = sub.add_parser("uncertainty", help="the [uncertainty] ranges propagated: tornado and "
+                                          "Monte Carlo bands of the predictions")
+    u.add_argument("--samples", type=bounded(int, lo=0, hi=MAX_SAMPLES), default=200,
+                   help=f"Latin-hypercube draws, 0-{MAX_SAMPLES:,} (default 200; 0: tornado "
+                        "only)")
+    u.add_argument("--seed", type=bounded(int, lo=0, hi=2**32 - 1), default=0,
+                   help="sampler seed (default 0)")
+    u.add_argument("--jobs", type=bounded(int, lo=1, hi=MAX_WORKERS), default=None,
+                   help="processes (default: one per core)")
+    u.add_argument("--resume", action="store_true",
+                   help="reuse the finished runs of runs.jsonl in the output folder")
+    u.add_argument("--airship", default="skyship500",
+                   help="shipped name or path; its [uncertainty] table gives the ranges")
+    u.add_argument("--speeds", type=speeds, default="0:130:1",
+                   help="stability sweep speeds, as for stability (default 0:130:1)")
+    u.add_argument("--quasi-static", action="store_true",
+                   help="also the quasi-static instability speeds (~5 s more a run)")
+    u.add_argument("--no-gust", action="store_true", help="skip the gust-task load episode")
+    u.add_argument("--json", action="store_true", help="print one JSON object")
+    u.add_argument("--plot", metavar="DIR", help="write tornado.png and histograms.png here")
+    u.add_argument("--out", metavar="DIR", default=None,
+                   help="checkpoint runs.jsonl and summary.json (default: the --plot DIR, "
+                        "else out/uncertainty)")
+    u.add_argument("--no-progress", action="store_true", help="no progress bar")
+    u.set_defaults(func=_uncertainty, outputs=(("--plot", "plot", "dir"), ("--out", "out", "dir")))
     for p in sub.choices.values():
         p.set_defaults(parser=p)             # for argparse-style errors after parsing
     return ap

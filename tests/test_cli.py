@@ -129,6 +129,12 @@ def test_report_speeds_are_checked_before_running(capsys, tmp_path):
     (["et-sweep", "--operating-speed=1e300"], "--operating-speed"),
     (["bode", "--speed=0"], "--speed"),
     (["bode", "--speed=nan"], "--speed"),
+    (["uncertainty", "--samples=-1"], "--samples"),
+    (["uncertainty", "--samples=2.5"], "--samples"),
+    (["uncertainty", "--samples=1e9"], "--samples"),
+    (["uncertainty", "--jobs=0"], "--jobs"),
+    (["uncertainty", "--seed=-3"], "--seed"),
+    (["uncertainty", "--seed=x"], "--seed"),
 ])
 def test_bad_numeric_options_are_argparse_errors(capsys, argv, option):
     assert main(argv) == 2
@@ -183,6 +189,8 @@ def _blocked(tmp_path) -> Path:
     ["stability", "--plot", "{}"],
     ["bode", "--plot", "{}/bode.png"],
     ["report", "--out", "{}"],
+    ["uncertainty", "--plot", "{}"],
+    ["uncertainty", "--out", "{}"],
 ])
 def test_unwritable_output_is_a_one_line_error(capsys, tmp_path, argv):
     blocked = str(_blocked(tmp_path))
@@ -302,3 +310,37 @@ def test_grid_options_parse_or_name_the_option(case, text):
     assert value.min() >= lo and value.max() <= hi * (1 + 2e-9)
     if option == "--scales":
         assert value.min() > 0
+
+
+def test_uncertainty_bad_speeds_and_no_ranges(capsys, tmp_path):
+    assert main(["uncertainty", "--speeds", "0:10:0", "--out", str(tmp_path / "u")]) == 2
+    assert "argument --speeds: step 0 must be > 0" in last_error_line(capsys)
+    assert not (tmp_path / "u").exists()        # nothing was run or written
+    # an airship without an [uncertainty] table: one error line before any physics
+    assert main(["uncertainty", "--airship", "ellipsoid_test", "--out", str(tmp_path)]) == 2
+    line = last_error_line(capsys)
+    assert line.startswith("airship-gym: error: ") and "no [uncertainty] table" in line
+    assert not (tmp_path / "runs.jsonl").exists()
+
+
+@pytest.mark.slow
+def test_uncertainty_runs_and_resumes(capsys, tmp_path):
+    """A two-input study on the test airship (coarse sweep, no gust): JSON, figures, and a
+    --resume run that computes nothing again."""
+    text = resources.files("airship_gym.params").joinpath("ellipsoid_test.toml").read_text()
+    ship = tmp_path / "ship.toml"
+    ship.write_text(text + '\n[uncertainty]\n"aerodynamics.fin_lift_slope_3d" = [2.0, 3.0]\n'
+                    '"structure.internal_pressure" = [200.0, 400.0]\n')
+    argv = ["uncertainty", "--airship", str(ship), "--samples", "3", "--no-gust", "--jobs", "1",
+            "--speeds", "0:130:10", "--json", "--no-progress", "--plot", str(tmp_path / "p")]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["n_samples"] == 3 and out["n_tornado_runs"] == 4 and out["computed_runs"] == 8
+    o = out["outputs"]["flexible longitudinal oscillatory [m/s]"]
+    assert {"nominal", "p5", "p50", "p95", "censored_fraction", "tornado", "moved_most_by",
+            "paper", "paper_in_p5_p95"} <= set(o)
+    assert [b["input"] for b in o["tornado"]][0] == "aerodynamics.fin_lift_slope_3d"
+    assert (tmp_path / "p" / "tornado.png").exists() and (tmp_path / "p" / "runs.jsonl").exists()
+    assert main(argv + ["--resume"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["computed_runs"] == 0 and again["outputs"] == out["outputs"]
