@@ -340,8 +340,11 @@ def run_study(source_text: str, ranges: Sequence[tuple[str, float, float]], n_sa
 
 # ---- summaries ------------------------------------------------------------------------------
 
-def _censor_text(name: str, settings: Settings) -> str:
-    return (f"> {settings.top_speed:g} m/s" if name.endswith("[m/s]") else ">= 1 (wrinkled)")
+def _censor_text(name: str, settings: Settings) -> str | None:
+    """What a censored value of this output means (None: the output is never censored)."""
+    if name.endswith("[m/s]"):
+        return f"> {settings.top_speed:g} m/s"
+    return ">= 1 (wrinkled)" if name == GUST_KEY else None
 
 
 def _sample_values(rows: list[dict], name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -519,8 +522,9 @@ def plot_study(summary: dict, study: dict, out_dir: str | Path) -> list[Path]:
             if "paper" in e:
                 ax.axvline(e["paper"], color="tab:red", lw=1.2, label="paper")
                 ax.legend(fontsize=6)
-            ax.set_title(f"{name}\n{int(c.sum())} of {c.size} {e['censored_means']}",
-                         fontsize=7)
+            note = (f"{int(c.sum())} of {c.size} {e['censored_means']}" if e["censored_means"]
+                    else f"{c.size} draws")
+            ax.set_title(f"{name}\n{note}", fontsize=7)
             ax.tick_params(labelsize=7)
         for ax in list(axes.flat)[len(sampled):]:
             ax.axis("off")

@@ -24,8 +24,8 @@ EXCLUDED = {
     # change would be a model-form study, a BEM solve a draw)
     "hull.max_radius_station": "stand-in profile",
     "hull.tail_exponent": "stand-in profile",
-    # only clips surface commands: the trims (generalised, level) stay inside it and the gust
-    # run holds the trim controls
+    # clips surface commands; trim_level only checks its elevator against it (18-28 m/s trims
+    # need a few degrees) and the gust run holds the trim controls
     "fins.max_deflection_deg": "no prediction reads it",
     # actuator lags and rate limits: the gust run holds the trim positions, so the actuators
     # never move; no eigen or modal prediction reads them
