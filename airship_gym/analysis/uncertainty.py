@@ -28,8 +28,9 @@ fraction of censored draws is given per output.
 
 **Checkpoints.** Every finished run (the nominal one, each tornado end and each draw) is one
 JSON line in ``<dir>/runs.jsonl``, keyed by a hash of its kind, index, input values and the
-study's settings (airship file content, speeds, gust seed); ``resume=True`` reuses the lines
-whose key matches and computes only the rest, so a killed run loses only the runs in flight.
+study's settings (the airship file's tables, not its comments; speeds, gust seed);
+``resume=True`` reuses the lines whose key matches and computes only the rest, so a killed run
+loses only the runs in flight.
 """
 
 from __future__ import annotations
@@ -241,6 +242,14 @@ def _key(kind: str, index: int, values: dict, context: str) -> str:
     return hashlib.sha256(payload.encode()).hexdigest()[:20]
 
 
+def _content(source_text: str):
+    """The airship file's tables (comments and layout do not change a checkpoint key)."""
+    try:
+        return tomllib.loads(source_text)
+    except tomllib.TOMLDecodeError:
+        return source_text
+
+
 def _read_done(path: Path) -> dict[str, dict]:
     done = {}
     if not path.exists():
@@ -274,7 +283,7 @@ def run_study(source_text: str, ranges: Sequence[tuple[str, float, float]], n_sa
     out.mkdir(parents=True, exist_ok=True)
     ckpt = out / "runs.jsonl"
     context = hashlib.sha256(json.dumps(
-        {"airship": source_text, "settings": dataclasses.asdict(settings),
+        {"airship": _content(source_text), "settings": dataclasses.asdict(settings),
          "fn": f"{fn.__module__}.{fn.__qualname__}"}, sort_keys=True).encode()).hexdigest()
     draws = latin_hypercube(ranges, n_samples, seed) if n_samples else np.zeros((0, len(ranges)))
     cases = [("nominal", 0, "nominal", {})]

@@ -218,6 +218,17 @@ def test_killed_run_resumes_without_recomputing(tmp_path):
     assert len((tmp_path / "runs.jsonl").read_text().splitlines()) == 7
 
 
+def test_checkpoint_key_ignores_comments_not_values(tmp_path):
+    s = unc.Settings(speeds=(0.0, 200.0), gust=False)
+    unc.run_study("a = 1.0\n", RANGES, 2, 1, tmp_path, s, jobs=1, fn=toy, progress=False)
+    same = unc.run_study("# a comment\na = 1.0   # [E]\n", RANGES, 2, 1, tmp_path, s, jobs=1,
+                         resume=True, fn=toy, progress=False)
+    assert same["computed"] == 0
+    other = unc.run_study("a = 1.5\n", RANGES, 2, 1, tmp_path, s, jobs=1, resume=True, fn=toy,
+                          progress=False)
+    assert other["computed"] == 7
+
+
 def test_processes_give_the_same_rows(tmp_path):
     s = unc.Settings(speeds=(0.0, 200.0), gust=False)
     a = unc.run_study("x", RANGES, 6, 5, tmp_path / "a", s, jobs=1, fn=toy, progress=False)
