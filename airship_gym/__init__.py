@@ -15,9 +15,10 @@ _TASKS = {"FlexAirship": ("FlexAirshipEnv", "full"),
           "FlexAirshipSpeed": ("FlexAirshipSpeedEnv", "speed"),
           "FlexAirshipGust": ("FlexAirshipGustEnv", "gust")}
 # A changed dynamics is a new version (Gymnasium's rule). v1: fin added mass in M_rr and the
-# joint calibration of issue 14 (skyship500.toml). v0: the physics of issues 2-13, kept for the
-# published baselines (skyship500_v0.toml; same code, the fins out of M_rr).
-VERSIONS = {"v1": {}, "v0": {"ship": "skyship500_v0"}}
+# joint calibration of issue 14 (skyship500.toml), the gust strip load along the hull. v0: the
+# physics of issues 2-13, kept for the published baselines (skyship500_v0.toml, same code: the
+# fins out of M_rr, the gust strip term off).
+VERSIONS = {"v1": {}, "v0": {"ship": "skyship500_v0", "terms": {"gust": False}}}
 _TASK_IDS = {f"{name}-{v}": (cls, task, kw) for v, kw in VERSIONS.items()
              for name, (cls, task) in _TASKS.items()}
 EPISODE_STEPS = 600      # 60 s at the default 10 Hz (the environments' episode_seconds)

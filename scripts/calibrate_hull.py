@@ -352,7 +352,7 @@ class Search:
         self.n += 1
         r = results(case.ship(_to_m(zm)), rings)
         tag = ""
-        if self.best is None or J < self.best[0]:
+        if self.best is None or self.best[0] > J:
             self.best = (J, hp, zm)
             tag = "  *best"
         log(f"hull {self.n:3d}: x_m/L {hp['max_radius_station']:.3f} n {hp['nose_exponent']:.2f}"

@@ -15,7 +15,7 @@ and kind, :func:`airship_gym.analysis.report.first_event` on
 :func:`airship_gym.analysis.stability.stability_sweep`), optionally the quasi-static ones
 (Sec. V.C), the vacuum and in-air bending frequencies (Secs. IV.A-B,
 :func:`airship_gym.analysis.modal.modal_summary`) and the peak bending-moment ratio M_b / M_w
-of the gust task (``FlexAirshipGust-v0``, trim controls held for one fixed-seed 60 s
+of the gust task (``FlexAirshipGust-v1``, trim controls held for one fixed-seed 60 s
 episode, the README's "Loads seen in the environments" run; the seed fixes the trim speed,
 the turbulence and the gust, so every draw meets the same wind).
 
@@ -57,7 +57,7 @@ __all__ = ["Settings", "latin_hypercube", "tornado_cases", "evaluate", "run_stud
            "summarise", "write_airship_toml", "plot_study", "OUTPUTS_PAPER"]
 
 GUST_SEED = 4          # README loads table: seeds 3 and 4; 4 stays below wrinkling (0.91)
-GUST_ENV = "FlexAirshipGust-v0"
+GUST_ENV = "FlexAirshipGust-v1"
 
 
 @dataclasses.dataclass(frozen=True)

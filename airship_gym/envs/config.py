@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from airship_gym.envs.tasks import DEFAULT_REWARD_WEIGHTS, DOMAIN_RANDOMISATION
+from airship_gym.model.constants import TERMS
 
 __all__ = ["EnvConfig", "VARIANTS", "ELASTIC_OBS", "MAX_EPISODE_STEPS", "DEFAULT_EPISODE_SECONDS",
            "episode_steps"]
@@ -129,6 +130,7 @@ class EnvConfig:
     turbulence_w20: float | None = None
     gust: bool | None = None
     domain_randomisation: bool | Mapping[str, tuple[float, float]] = False
+    terms: Mapping[str, bool] = field(default_factory=dict)
 
     @property
     def steps(self) -> int:
@@ -181,6 +183,13 @@ class EnvConfig:
         out["turbulence_w20"] = None if t is None else _real("turbulence_w20", t, 0.0, MAX_W20)
         out["gust"] = _opt_bool("gust", d.get("gust"))
         out["domain_randomisation"] = _domain_randomisation(d.get("domain_randomisation", False))
+        out["terms"] = {}
+        for k, v in _known_items("terms", d.get("terms") or {}, dict.fromkeys(TERMS),
+                                 "force term"):
+            if not isinstance(v, bool | np.bool_):
+                raise TypeError(f"terms[{k!r}] must be True or False, got {type(v).__name__} "
+                                f"{v!r}")
+            out["terms"][k] = bool(v)
         cfg = cls(**out)
         cfg.steps                                   # noqa: B018 (validates the episode length)
         return cfg

@@ -94,11 +94,11 @@ class HullDrawing:
 
 
 @functools.lru_cache(maxsize=8)
-def _model(ship: str, variant: str, n_modes: int):
+def _model(ship: str, variant: str, n_modes: int, terms: tuple = ()):
     """(airship, constants, bending loads, hull drawing) of one model, built once per
-    process."""
+    process; ``terms``: (name, on) pairs of force terms switched (``constants.TERMS``)."""
     airship = load_airship(ship)
-    c = build(airship, variant, n_modes)
+    c = build(airship, variant, n_modes, terms=dict(terms))
     geom = Geometry(airship)
     modes = beam_modes(geom, mass_cloud(geom), n_modes)
     eps = np.linspace(0.0, airship.hull.length, 81)
@@ -163,7 +163,8 @@ class AirshipCore:
         self.num = int(num)
         self.max_steps = _checked_history(self.num, cfg.steps)
         variant, elastic_obs, n_sensors = cfg.variant, cfg.elastic_obs, cfg.n_sensors
-        self.airship, c0, self.loads, self.drawing = _model(cfg.ship, variant, cfg.n_modes)
+        self.airship, c0, self.loads, self.drawing = _model(cfg.ship, variant, cfg.n_modes,
+                                                       tuple(sorted(cfg.terms.items())))
         if n_sensors > self.loads.eps.size:
             raise ValueError(f"n_sensors must be at most the {self.loads.eps.size} load "
                              f"stations, got {n_sensors}")

@@ -139,15 +139,18 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    | wind_ned | (0, 0, 0) | steady wind [m/s] |",
             "    | turbulence_w20 | task's | Dryden W20 [m/s] |",
             "    | gust | task's | a discrete gust per episode |",
+            "    | terms | {} | force terms switched on/off, e.g. {\"gust\": False} "
+            "(names: ``airship_gym.model.constants.TERMS``) |",
             "    | domain_randomisation | False | True or a dict of ranges: "
             + ", ".join(f"{k} {v[0]:g}-{v[1]:g}" for k, v in DOMAIN_RANDOMISATION.items())
             + " |", "    | render_mode | None | \"rgb_array\" or \"human\" |", ""]
     hist = ["    ## Version History\n",
-            "    * v1: fins' added mass in M_rr (Li & Nahon's approach, [7]) and the joint\n"
-            "      hull and mass calibration of issue 14 (``skyship500.toml``).\n",
+            "    * v1: fins' added mass in M_rr (Li & Nahon's approach, [7]), the joint\n"
+            "      hull and mass calibration of issue 14 (``skyship500.toml``) and the gust\n"
+            "      strip load along the hull.\n",
             "    * v0: initial version (airship_gym 0.1): the same code with\n"
-            "      ``ship=\"skyship500_v0\"`` (stand-in hull, mass-only fit, no fin added mass);\n"
-            "      the published baselines.\n"]
+            "      ``ship=\"skyship500_v0\"``, ``terms={\"gust\": False}`` (stand-in hull,\n"
+            "      mass-only fit, no fin added mass); the published baselines.\n"]
     return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs, *rew,
                       *start, *end, *args, *hist])
 

@@ -133,7 +133,8 @@ class Hull:
         that end (an integrable singularity of the surface-area integrand).
         """
         if self.profile != "superelliptic":
-            raise ValueError(f"area_slope is the 'superelliptic' law's; profile is {self.profile!r}")
+            raise ValueError("area_slope is the 'superelliptic' law's; profile is "
+                             f"{self.profile!r}")
         return self._super_slope(eps, area=True)
 
     # ---- the "superelliptic" law: t = (x_m - eps)/x_m fore, s = (eps - x_m)/(L - x_m) aft ----

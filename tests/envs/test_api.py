@@ -38,9 +38,12 @@ def test_versions_v1_current_v0_the_published_physics():
     assert all(i.endswith("-v1") for i in ENV_IDS)
     assert tuple(i.replace("-v1", "-v0") for i in ENV_IDS) == LEGACY_ENV_IDS
     for v1, v0 in zip(ENV_IDS, LEGACY_ENV_IDS, strict=True):
-        assert gym.spec(v1).kwargs == {} and gym.spec(v0).kwargs == {"ship": "skyship500_v0"}
+        assert gym.spec(v1).kwargs == {}
+        assert gym.spec(v0).kwargs == {"ship": "skyship500_v0", "terms": {"gust": False}}
     e0, e1 = gym.make("FlexAirshipPitch-v0"), gym.make("FlexAirshipPitch-v1")
     assert e0.unwrapped.core.config.ship == "skyship500_v0"
+    assert e0.unwrapped.core.config.terms == {"gust": False}
+    assert e1.unwrapped.core.config.terms == {}
     assert e1.unwrapped.core.config.ship == "skyship500"
     assert e1.unwrapped.core.c0.M_rr[2, 2] > e0.unwrapped.core.c0.M_rr[2, 2]   # the fins
     assert "v1: fins' added mass" in type(e1.unwrapped).__doc__

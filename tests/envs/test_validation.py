@@ -211,3 +211,15 @@ def test_any_action_steps_finitely_or_raises(a):
     assert np.all(np.isfinite(obs)) and math.isfinite(r)
     if term or trunc:
         env.reset()
+
+
+def test_terms_switch_force_terms_by_name():
+    """``terms`` switches force terms of the model (the -v0 ids turn the gust strip load off)."""
+    cfg = EnvConfig.from_kwargs(terms={"gust": False, "viscous": np.bool_(True)})
+    assert cfg.terms == {"gust": False, "viscous": True}
+    with pytest.raises(ValueError, match="terms: unknown force term 'wings'"):
+        EnvConfig.from_kwargs(terms={"wings": False})
+    with pytest.raises(TypeError, match=r"terms\['gust'\] must be True or False, got str"):
+        EnvConfig.from_kwargs(terms={"gust": "off"})
+    with pytest.raises(TypeError, match="terms must be a dict"):
+        EnvConfig.from_kwargs(terms=["gust"])

@@ -66,7 +66,8 @@ def test_integrals_converge_with_station_count(name):
     err = [np.max(np.abs(v / vals[-1] - 1)) for v in vals[:-1]]
     assert all(e2 < e1 for e1, e2 in zip(err, err[1:], strict=False)), err
     assert err[-1] < 2e-4   # default rule (120 elements) vs 240
-    if name == "skyship500_v0":  # sheet sec. 6 (its stand-in profile): int dS/deps = -57.8 m^2, int 2R = 43.6 m^2
+    if name == "skyship500_v0":
+        # sheet sec. 6 (its stand-in profile): int dS/deps = -57.8 m^2, int 2R = 43.6 m^2
         np.testing.assert_allclose(vals[-1][3:], [-57.8, 43.6], atol=0.1)
 
 

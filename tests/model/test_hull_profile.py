@@ -63,7 +63,8 @@ def test_superelliptic_volume_closed_form(v0, n, p, q):
     """V = pi R_m^2 [x_m B(1/n, 2/n + 1)/n + (L - x_m) B(1/p, 2q + 1)/p] (Beta functions)."""
     ship = _super(v0, 0.4, n, p, q)
     L, Rm, xm = 52.0, 7.0, 0.4 * 52.0
-    exact = np.pi * Rm**2 * (xm * beta(1 / n, 2 / n + 1) / n + (L - xm) * beta(1 / p, 2 * q + 1) / p)
+    exact = np.pi * Rm**2 * (xm * beta(1 / n, 2 / n + 1) / n
+                             + (L - xm) * beta(1 / p, 2 * q + 1) / p)
     # the nose (R ~ (1 - t)^(1/n)) and, for q < 1/2 only, the tail are algebraic end
     # singularities for the Gauss rule: 1e-6 relative at the default 120 elements
     assert Geometry(ship).volume == pytest.approx(exact, rel=1e-6)
