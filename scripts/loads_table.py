@@ -1,16 +1,18 @@
-"""Peak load ratio M_b/M_w of FlexAirshipGust-v0 with the trim controls held for 60 s, seeds
-3 and 4 (the README's "Loads seen in the environments"; the same rollout as
+"""Peak load ratio M_b/M_w of the gust task with the trim controls held for 60 s, seeds 3 and 4
+(the README's "Loads seen in the environments"; the same rollout as
 tests/envs/test_rollouts.py's _hold_trim_peak). Prints one line per case: the two peaks and,
-for an episode that ended early, why and when [s]. Run from the repository root:
+for an episode that ended early, why and when [s]. Three models (issue 14): FlexAirshipGust-v0
+(the issue 2-13 physics), v0 with the gust strip load on (its effect alone) and
+FlexAirshipGust-v1 (every issue 14 change). Run from the repository root:
 ``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python scripts/loads_table.py``."""
 import gymnasium as gym
 
 import airship_gym  # noqa: F401
 
 
-def peak(seed, **kw):
+def peak(seed, env_id, **kw):
     """Peak M_b/M_w over the episode and ("reason", t_end) if it was terminated."""
-    env = gym.make("FlexAirshipGust-v0", **kw)
+    env = gym.make(env_id, **kw)
     env.reset(seed=seed)
     core = env.unwrapped.core
     hold = core.trim_a[0, core.active]
@@ -32,7 +34,11 @@ cases = [("calm", dict(turbulence_w20=0.0, gust=False)),
          ("rigid, both", dict(variant="rigid")),
          ("quasi-static calm", dict(variant="quasi_static", turbulence_w20=0.0, gust=False)),
          ("quasi-static both", dict(variant="quasi_static"))]
-print("peak M_b/M_w, gust task, trim held 60 s, seeds 3 and 4", flush=True)
-for name, kw in cases:
-    out = [peak(s, **kw) for s in (3, 4)]
-    print(f"{name:22s} " + "  ".join(f"{p:.3f} {e}" for p, e in out), flush=True)
+models = [("FlexAirshipGust-v0", {}), ("FlexAirshipGust-v0 + gust strip", {"terms": {}}),
+          ("FlexAirshipGust-v1", {})]
+for label, extra in models:
+    env_id = label.split()[0]
+    print(f"peak M_b/M_w, {label}, trim held 60 s, seeds 3 and 4", flush=True)
+    for name, kw in cases:
+        out = [peak(s, env_id, **kw, **extra) for s in (3, 4)]
+        print(f"  {name:22s} " + "  ".join(f"{p:.3f} {e}" for p, e in out), flush=True)

@@ -73,7 +73,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from airship_gym.model.constants import TERMS
-from airship_gym.model.dynamics import quasi_static_q, system_mass_matrix, term_forces
 from airship_gym.model.forces.potential_flow import added_mass_matrix
 from airship_gym.model.packed import VARIANT
 from airship_gym.model.state import euler_from_quat, quat_from_euler
@@ -81,8 +80,24 @@ from airship_gym.model.state import euler_from_quat, quat_from_euler
 __all__ = ["QSReading", "READINGS", "reading", "QuasiStaticPoint", "static_deformation_qs",
            "implicit_jacobians", "slow_jacobians", "condense", "condensed_linear_model"]
 
-# rows of dynamics.term_forces (TERMS order, then the inertial term)
-T_GRAV, T_BUOY, T_THRUST, T_POT, T_VISC, T_FINS, T_HF, T_AXIAL, T_CTRL, T_INERTIAL = range(10)
+from airship_gym.model.dynamics import (  # the rows of term_forces
+    N_ROWS,
+    T_AXIAL,
+    T_BUOY,
+    T_CTRL,
+    T_FINS,
+    T_GRAV,
+    T_GUST,
+    T_HF,
+    T_INERTIAL,
+    T_POT,
+    T_THRUST,
+    T_VISC,
+    quasi_static_q,
+    system_mass_matrix,
+    term_forces,
+)
+
 NON_AERO = (T_GRAV, T_BUOY, T_THRUST, T_CTRL, T_INERTIAL)      # at q = 0 (Eq. 33)
 EQ34_LOCAL = (T_VISC, T_FINS, T_HF)                            # Q_V, Q_F, Q_H(F) of Eq. (34)
 
@@ -318,14 +333,16 @@ def implicit_jacobians(sim, trim, rd, h_x, h_u, euler=None):
     n_u = u0.size
     q0, r0, rq = _solve_at(pt, xi0, u0)
     # masks over the rows of term_forces: rigid force from rows at 0 and at q, Eq. (34) forces
-    w_f0 = np.zeros(10)
+    # the gust strip load (issue 14) is aerodynamic, and its Q does not depend on q (as in
+    # dynamics.quasi_static_q); it is zero in the calm air of the linearisation
+    w_f0 = np.zeros(N_ROWS)
     w_f0[list(NON_AERO)] = 1.0
-    w_fq = np.zeros(10)
-    w_fq[[T_VISC, T_FINS, T_HF, T_AXIAL]] = 1.0
+    w_fq = np.zeros(N_ROWS)
+    w_fq[[T_VISC, T_FINS, T_HF, T_AXIAL, T_GUST]] = 1.0
     (w_fq if rd.potential_at_q else w_f0)[T_POT] = 1.0
-    w_q0 = np.zeros(10)
-    w_q0[[T_GRAV, T_BUOY]] = 1.0
-    w_qq = np.zeros(10)
+    w_q0 = np.zeros(N_ROWS)
+    w_q0[[T_GRAV, T_BUOY, T_GUST]] = 1.0
+    w_qq = np.zeros(N_ROWS)
     w_qq[T_POT] = 1.0
     (w_qq if rd.eq34_terms_at_q else w_q0)[list(EQ34_LOCAL)] = 1.0
     M = pt._mass(q0) if rd.added_mass_at_q else pt.Ma0
@@ -337,8 +354,8 @@ def implicit_jacobians(sim, trim, rd, h_x, h_u, euler=None):
     x_q = pt.state(xi0, q0)
     pkr, pkf = pt.pk_rigid, pt.pk_flex
     nx = 8
-    R0 = np.empty((2 * (nx + n_u), 10, 6 + n2))
-    RQ = np.empty((2 * (nx + n2), 10, 6 + n2))
+    R0 = np.empty((2 * (nx + n_u), N_ROWS, 6 + n2))
+    RQ = np.empty((2 * (nx + n2), N_ROWS, 6 + n2))
     for j in range(nx):
         for s_, sgn in ((0, 1.0), (1, -1.0)):
             xi = xi0.copy()

@@ -34,11 +34,14 @@ TERMS = ("gravity", "buoyancy", "thrust", "potential", "viscous", "fins", "hull_
 
 # Strip stations of the gust term from the nose to eps_V (forces/gust_strip.py): composite
 # Gauss-Legendre, GUST_ELEMENTS elements of GUST_GAUSS points, split at x_m (the kink of
-# dS/deps). [E] from the convergence measurement in tests/model/test_gust_strip.py: over the
-# passage of the environments' shortest gust (d_m = 20 m) the forebody force and Q of 8 x 4
-# stations differ from the 480-station hull rule by 1.1e-4 of their peaks (10 x 4: 5e-5);
-# 32 stations keep the extra cost of the wind points small.
+# dS/deps) and graded at the nose (GUST_NOSE_SPLITS x L: the issue 14 hull's Lame-curve nose,
+# n = 1.5, has dS/deps ~ eps^(1/3) there, which an element from the tip resolves poorly).
+# [E] from the convergence measurement in tests/model/test_gust_strip.py: over the passage of
+# the environments' shortest gust (d_m = 20 m) the forebody force and Q of these 40 stations
+# differ from the 480-station hull rule by 4.8e-4 of their peaks on skyship500 (without the
+# nose splits: 1.0e-2; 16 x 4 uniform: 3.0e-3) and 6.7e-5 on skyship500_v0's elliptic nose.
 GUST_ELEMENTS, GUST_GAUSS = 8, 4
+GUST_NOSE_SPLITS = (0.01, 0.04)
 
 
 class ModelConstants(NamedTuple):
@@ -189,7 +192,8 @@ def build(ship: Airship | str = "skyship500", variant: str = "flexible", n_modes
     visc = st.eps >= ship.hull.viscous_start
     ev = st.eps[visc]
     e_V = ship.hull.viscous_start
-    strip = make_stations(e_V, [hull.x_m] if hull.x_m < e_V else [], GUST_ELEMENTS, GUST_GAUSS)
+    splits = [s * hull.length for s in GUST_NOSE_SPLITS] + ([hull.x_m] if hull.x_m < e_V else [])
+    strip = make_stations(e_V, splits, GUST_ELEMENTS, GUST_GAUSS)
     eg = strip.eps
     e_c4, _ = fins.quarter_chord_centre()
     wq = fins.w_lift * fins.hull_factor()

@@ -131,9 +131,11 @@ def test_option_errors(qs_sim):
 
 
 def test_sweep_finds_the_same_instabilities_by_either_route():
+    """On skyship500_v0, whose instabilities sit in 116-126 m/s (the default file's are at
+    ~130 m/s)."""
     speeds = np.arange(116.0, 126.0, 1.0)
-    new = stability_sweep("quasi_static", speeds)
-    old = stability_sweep("quasi_static", speeds, qs_method="newton")
+    new = stability_sweep("quasi_static", speeds, "skyship500_v0")
+    old = stability_sweep("quasi_static", speeds, "skyship500_v0", qs_method="newton")
     assert [(i.plane, i.kind, i.mode) for i in new.instabilities] == \
         [(i.plane, i.kind, i.mode) for i in old.instabilities]
     assert len(new.instabilities) >= 3

@@ -20,10 +20,11 @@ SKY = resources.files("airship_gym.params").joinpath("skyship500.toml").read_tex
 EXCLUDED = {
     # [P-seed] value printed by the paper; the [E] tag is on the altitude note only
     "environment.air_density": "P-seed",
-    # the fixed stand-in hull profile: its BEM added masses are part of the model (and a
-    # change would be a model-form study, a BEM solve a draw)
-    "hull.max_radius_station": "stand-in profile",
-    "hull.tail_exponent": "stand-in profile",
+    # the nose cone's extent and height: fixed choices of scripts/calibrate_hull.py, which
+    # fits its mass with the hull (the [E-fit] values are not free inputs)
+    "mass[2].start": "calibration's fixed choice",
+    "mass[2].end": "calibration's fixed choice",
+    "mass[2].z": "calibration's fixed choice",
     # clips surface commands; trim_level only checks its elevator against it (18-28 m/s trims
     # need a few degrees) and the gust run holds the trim controls
     "fins.max_deflection_deg": "no prediction reads it",

@@ -1,8 +1,12 @@
-"""The -v0 ids keep the physics of issues 2-13 bit for bit (Gymnasium's versioning rule: the
-issue 14 changes are -v1). The hashes were made with the code before issue 14 (commit bee95aa)
-by exactly this rollout."""
+"""The -v0 ids keep the physics of issues 2-13 (Gymnasium's versioning rule: the issue 14
+changes are -v1). ``data/v0_rollouts_before_issue_14.json`` was written with the code before
+issue 14 (commit bee95aa) by exactly this rollout: every 50th observation, the summed reward,
+the load ratios and the episode ends. On this machine the code of issue 14 reproduces it bit
+for bit; the comparison allows round-off (1e-6 relative) because the hull's added mass comes
+from a BEM solve whose last bits may differ on another machine or with a cold cache."""
 
-import hashlib
+import json
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -10,33 +14,36 @@ import pytest
 
 import airship_gym  # noqa: F401  (registers the ids)
 
-BEFORE_ISSUE_14 = {
-    "FlexAirshipGust-v0": "9ecc839902e9b383d5f820767aacb45688ebb39ae2f95444c14a948cdb2c958c",
-    "FlexAirship-v0": "f11a0f5e096321505e2b7eed4c642c9e5c4488eb3fb188201f6afcbf95b6c701",
-}
+BEFORE = json.loads((Path(__file__).parent / "data" / "v0_rollouts_before_issue_14.json")
+                    .read_text())
 
 
-def rollout_hash(env_id: str, steps: int = 300) -> str:
-    """sha256 of a seeded rollout: observations, rewards, flags and the peak load ratio."""
+def fingerprint(env_id: str, steps: int = 300) -> dict:
     env = gym.make(env_id)
     rng = np.random.default_rng(7)
-    h = hashlib.sha256()
-    obs, _ = env.reset(seed=3)
-    h.update(np.asarray(obs, dtype=np.float64).tobytes())
-    for _ in range(steps):
+    env.reset(seed=3)
+    rows, rew, lr, ends = [], [], [], []
+    for k in range(steps):
         a = rng.uniform(-0.5, 0.5, env.action_space.shape).astype(np.float32)
-        obs, r, term, trunc, info = env.step(a)
-        h.update(np.asarray(obs, dtype=np.float64).tobytes())
-        h.update(np.float64(r).tobytes())
-        h.update(bytes([term, trunc]))
-        h.update(np.float64(info["load_ratio"]).tobytes())
-        if term or trunc:
-            obs, _ = env.reset()
+        obs, r, te, tr, info = env.step(a)
+        rew.append(float(r))
+        lr.append(float(info["load_ratio"]))
+        if k % 50 == 49:
+            rows.append([float(v) for v in obs])
+        if te or tr:
+            ends.append([k, bool(te), bool(tr)])
+            env.reset()
     env.close()
-    return h.hexdigest()
+    return {"obs_every_50": rows, "reward_sum": float(np.sum(rew)), "load_ratio_max": max(lr),
+            "load_ratio_sum": float(np.sum(lr)), "ends": ends}
 
 
 @pytest.mark.filterwarnings("ignore:.*out of date.*")
-@pytest.mark.parametrize("env_id", sorted(BEFORE_ISSUE_14))
-def test_v0_rollouts_bit_identical_to_before_issue_14(env_id):
-    assert rollout_hash(env_id) == BEFORE_ISSUE_14[env_id]
+@pytest.mark.parametrize("env_id", sorted(BEFORE))
+def test_v0_rollouts_unchanged_since_before_issue_14(env_id):
+    now, before = fingerprint(env_id), BEFORE[env_id]
+    assert now["ends"] == before["ends"]
+    np.testing.assert_allclose(now["obs_every_50"], before["obs_every_50"], rtol=1e-6,
+                               atol=1e-9)
+    for k in ("reward_sum", "load_ratio_max", "load_ratio_sum"):
+        assert now[k] == pytest.approx(before[k], rel=1e-6), k

@@ -216,7 +216,7 @@ def test_strip_stations_converge():
     dSf, psif = geom.hull.area_slope(ef), modes.psi(ef)
     eg = geom.eps_cv - c.xg
     np.testing.assert_allclose(modes.psi(eg), c.psig, rtol=1e-12, atol=1e-12)
-    assert c.xg.size == GUST_ELEMENTS * GUST_GAUSS == 32
+    assert c.xg.size == (GUST_ELEMENTS + 2) * GUST_GAUSS == 40     # + the two nose elements
     gust = DiscreteGust(amplitude=4.0, length=20.0, start=0.0, direction=(0.0, 0.0, -1.0))
     err, peak = [], []
     for pen in np.arange(2.0, 40.0 + e_V, 2.0):    # penetration of the front past the nose
@@ -229,7 +229,7 @@ def test_strip_stations_converge():
         err.append(np.abs(coarse - ref))
         peak.append(np.abs(ref))
     worst = (np.array(err) / np.array(peak).max(axis=0)).max()
-    assert worst < 1e-3, worst          # measured 1.1e-4 (10 x 4: 5e-5; 16 x 2: 1e-4)
+    assert worst < 1e-3, worst          # measured 4.8e-4 (no nose splits: 1.0e-2)
 
 
 def test_quasi_static_deformation_includes_the_gust_load(models):
