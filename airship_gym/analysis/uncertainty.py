@@ -40,6 +40,7 @@ import hashlib
 import json
 import math
 import os
+import sys
 import tempfile
 import time
 import tomllib
@@ -311,10 +312,14 @@ def run_study(source_text: str, ranges: Sequence[tuple[str, float, float]], n_sa
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(todo) or 1))
     bar = None
     if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(cases), initial=len(cases) - len(todo), unit="run",
-                   desc="uncertainty runs", dynamic_ncols=True)
+        try:
+            from tqdm import tqdm     # in the [train] extra; the core install has no tqdm
+        except ImportError:
+            print(f"uncertainty: {len(todo)} of {len(cases)} runs to compute in {jobs} "
+                  "process(es) (install tqdm for a progress bar)", file=sys.stderr, flush=True)
+        else:
+            bar = tqdm(total=len(cases), initial=len(cases) - len(todo), unit="run",
+                       desc="uncertainty runs", dynamic_ncols=True)
 
     def record(k, kind, i, name, values, outputs, seconds):
         row = {"key": k, "kind": kind, "index": i, "name": name, "values": values,
