@@ -313,7 +313,7 @@ def run_study(source_text: str, ranges: Sequence[tuple[str, float, float]], n_sa
     bar = None
     if progress:
         try:
-            from tqdm import tqdm     # in the [train] extra; the core install has no tqdm
+            from tqdm import tqdm  # in the [train] extra; the core install has no tqdm
         except ImportError:
             print(f"uncertainty: {len(todo)} of {len(cases)} runs to compute in {jobs} "
                   "process(es) (install tqdm for a progress bar)", file=sys.stderr, flush=True)
