@@ -233,7 +233,7 @@ def _report(args) -> int:
 
 
 def _uncertainty(args) -> int:
-    from airship_gym.analysis.uncertainty import (
+    from airship_gym.uncertainty import (
         Settings,
         format_summary,
         plot_study,

@@ -38,11 +38,13 @@ class CaseResult:
 
 
 def run_case(case: str, model: str = "flexible", duration: float = 60.0, speed: float = 30.0,
-             dt: float = DEFAULT_DT, control_dt: float = 0.01, n_modes: int = 2) -> CaseResult:
-    """Simulate one case; rows every ``control_dt`` from t = 0."""
+             dt: float = DEFAULT_DT, control_dt: float = 0.01, n_modes: int = 2,
+             ship="skyship500") -> CaseResult:
+    """Simulate one case; rows every ``control_dt`` from t = 0 (``ship``: an airship name,
+    path or :class:`~airship_gym.params.schema.Airship`)."""
     if case not in CASES:
         raise ValueError(f"case must be one of {CASES}, got {case!r}")
-    sim = Simulator(build("skyship500", model, n_modes), dt=dt, control_dt=control_dt)
+    sim = Simulator(build(ship, model, n_modes), dt=dt, control_dt=control_dt)
     lay = sim.layout
     tr = trim_generalised(sim, speed)
     x, u0 = tr.x.copy(), tr.u.copy()
@@ -61,7 +63,7 @@ def run_case(case: str, model: str = "flexible", duration: float = 60.0, speed: 
             extra = THRUST_GAIN * (speed - np.linalg.norm(x[lay.vel]))
             u[lay.thrust] = extra / lay.n_thrusters
         b = sim.force_breakdown(x, u)
-        aero = sum(b[t] for t in ("potential", "viscous", "fins", "hull_fins", "axial"))
+        aero = sum(b[t] for t in ("potential", "viscous", "fins", "hull_fins", "axial", "gust"))
         q_el = b["q_aero"] if sim.c.variant == 2 else x[lay.q]
         rows.append(np.concatenate([[k * control_dt], x[lay.pos], euler_from_quat(x[lay.quat]),
                                     x[lay.vel], x[lay.omega], q_el, x[lay.qd], aero[:6],

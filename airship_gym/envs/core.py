@@ -193,6 +193,12 @@ class AirshipCore:
         self.nT = lay.n_thrusters
         self.x_wind = wind_points_x(c0)
         self.n_wind = self.x_wind.size
+        # With the gust strip term off (the -v0 ids) its stations ahead of eps_V are not
+        # sampled: they would move nothing, and sampling the field ahead of the c.v. draws the
+        # turbulence further ahead, which shifts the random stream of later episodes. Their rows
+        # get the c.v. wind (uniform: the term would be zero anyway).
+        self._n_sampled = (self.n_wind if cfg.terms.get("gust", True)
+                           else self.n_wind - int(c0.xg.size))
         # actuator limits and dynamics (airship file)
         act = self.airship.actuators
         self.limits = np.array([c0.max_deflection, c0.max_deflection,
@@ -426,7 +432,9 @@ class AirshipCore:
         psi = euler_from_quat(self.X[b, 3:7])[2]
         t = self.k[b] * self.T
         fade = 1.0 if t >= WIND_FADE_IN else 0.5 * (1.0 - math.cos(math.pi * t / WIND_FADE_IN))
-        self.WIND[b] = fade * f.sample(self.x_wind, track=psi)
+        n = self._n_sampled
+        self.WIND[b, :n] = fade * f.sample(self.x_wind[:n], track=psi)
+        self.WIND[b, n:] = self.WIND[b, 0]
 
     def _measure(self, mask, accumulate, a=None):
         """Loads, errors, reward terms, status and observations of the masked rows

@@ -1,6 +1,6 @@
 """The [uncertainty] ranges of the shipped airship, their coverage of the [E] inputs, the
 sampler, the tornado and percentile bookkeeping, the perturbed-file writer and the JSONL
-checkpoint/resume of `airship_gym.analysis.uncertainty`."""
+checkpoint/resume of `airship_gym.uncertainty`."""
 
 import json
 import re
@@ -10,7 +10,7 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from airship_gym.analysis import uncertainty as unc
+from airship_gym import uncertainty as unc
 from airship_gym.params.io import load_airship, parameter_value
 
 SKY = resources.files("airship_gym.params").joinpath("skyship500.toml").read_text()
