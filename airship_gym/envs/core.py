@@ -194,9 +194,9 @@ class AirshipCore:
         self.x_wind = wind_points_x(c0)
         self.n_wind = self.x_wind.size
         # With the gust strip term off (the -v0 ids) its stations ahead of eps_V are not
-        # sampled: they would move nothing, and sampling the field ahead of the c.v. draws the
-        # turbulence further ahead, which shifts the random stream of later episodes. Their rows
-        # get the c.v. wind (uniform: the term would be zero anyway).
+        # sampled: nothing reads them, and the sampled points stay those of issues 2-13 (the
+        # turbulence field is then drawn no further ahead than before). Their rows get the
+        # c.v. wind (uniform: the term would be zero anyway).
         self._n_sampled = (self.n_wind if cfg.terms.get("gust", True)
                            else self.n_wind - int(c0.xg.size))
         # actuator limits and dynamics (airship file)

@@ -42,7 +42,7 @@ Eqs. (25)-(28), which reads the wind at each fin's quarter chord.
 Stations: a composite Gauss-Legendre rule from the nose to eps_V (``gtab``, rows
 1 + n_v + n_f .. of ``vrel``), in the term's own row ("gust"), and the viscous stations from
 eps_V to the tail (``vtab``, rows 1 .. n_v), where f_g is added inside the viscous term's
-station loop (no second pass over its 72 stations; measured in alternation, a non-uniform
+station loop (no second pass over its stations; measured in alternation, a non-uniform
 wind: evaluations at 0.80 of the old model's rate with a separate loop, 0.90 with this), i.e.
 in the "viscous" row: with this term on, the potential crossflow part of Eq. (21) reads the
 c.v. wind. The axial relative speed u is the
