@@ -1,0 +1,110 @@
+"""Seeded rollouts of every current environment id and of the native vector env, reduced to
+one sha256 per run (issue 15: the refactor must keep them bit-identical).
+
+``python -m tests.envs.rollout_hash --write`` stores the hashes in
+``data/rollout_hashes_before_issue_15.json`` and copies the added-mass cache entries the runs
+read into ``data/added_mass_issue15/``. The test (``test_rollout_hash.py``) runs the same
+rollouts with an added-mass cache holding only those entries, so a fresh clone compares the
+same bits (a fresh BEM solve differs in its last bits, see ``test_v0_reproducible.py``).
+
+What a hash covers, per step: the observation bytes (float32), the reward (float64), the
+terminated/truncated flags and the info values of ``INFO_KEYS`` (float64); per reset, the
+first observation."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+DATA = Path(__file__).parent / "data"
+STORED = DATA / "rollout_hashes_before_issue_15.json"
+ENTRIES = DATA / "added_mass_issue15"
+
+INFO_KEYS = ("reward_tracking", "reward_effort", "reward_rate", "reward_load", "reward_failure",
+             "load_ratio", "load_station", "cost", "airspeed", "altitude")
+STEPS = 240                 # control steps per single-env run (0.1 s each: 24 s, resets included)
+VEC_ENVS, VEC_STEPS = 3, 120
+
+
+def _digest(h, *arrays) -> None:
+    for a in arrays:
+        h.update(np.ascontiguousarray(a).tobytes())
+
+
+def single_env_hash(env_id: str) -> str:
+    import gymnasium as gym
+
+    env = gym.make(env_id)
+    rng = np.random.default_rng(11)
+    h = hashlib.sha256()
+    obs, _ = env.reset(seed=5)
+    _digest(h, np.asarray(obs, np.float32))
+    for _ in range(STEPS):
+        a = rng.uniform(-0.6, 0.6, env.action_space.shape).astype(np.float32)
+        obs, r, te, tr, info = env.step(a)
+        _digest(h, np.asarray(obs, np.float32), np.float64(r), np.array([te, tr]),
+                np.array([info[k] for k in INFO_KEYS], np.float64))
+        if te or tr:
+            obs, _ = env.reset()
+            _digest(h, np.asarray(obs, np.float32))
+    env.close()
+    return h.hexdigest()
+
+
+def vector_env_hash(env_id: str = "FlexAirship-v1") -> str:
+    import gymnasium as gym
+
+    envs = gym.make_vec(env_id, num_envs=VEC_ENVS, vectorization_mode="vector_entry_point")
+    rng = np.random.default_rng(13)
+    h = hashlib.sha256()
+    obs, _ = envs.reset(seed=21)
+    _digest(h, np.asarray(obs, np.float32))
+    for _ in range(VEC_STEPS):
+        a = rng.uniform(-0.6, 0.6, envs.action_space.shape).astype(np.float32)
+        obs, r, te, tr, info = envs.step(a)
+        _digest(h, np.asarray(obs, np.float32), np.asarray(r, np.float64), np.asarray(te),
+                np.asarray(tr), np.array([info[k] for k in INFO_KEYS], np.float64))
+    envs.close()
+    return h.hexdigest()
+
+
+def all_hashes() -> dict[str, str]:
+    import airship_gym  # noqa: F401  (registers the ids)
+    from airship_gym.envs import ENV_IDS
+
+    out = {i: single_env_hash(i) for i in ENV_IDS}
+    out["vector:FlexAirship-v1"] = vector_env_hash()
+    return out
+
+
+def write() -> None:
+    """Run the rollouts with an empty added-mass cache (the BEM is solved afresh), store the
+    hashes and the entries the runs wrote."""
+    import os
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        os.environ["AIRSHIP_GYM_CACHE"] = tmp
+        hashes = all_hashes()
+        used = sorted((Path(tmp) / "added_mass").glob("added_mass_*.npz"))
+        assert used, "the rollouts wrote no added-mass entry"
+        if ENTRIES.exists():
+            shutil.rmtree(ENTRIES)
+        ENTRIES.mkdir(parents=True)
+        for p in used:
+            shutil.copy2(p, ENTRIES / p.name)
+    STORED.write_text(json.dumps({"hashes": hashes,
+                                  "added_mass_entries": [p.name for p in used]},
+                                 indent=1) + "\n")
+    print(json.dumps(hashes, indent=1))
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--write"]:
+        sys.exit("usage: python -m tests.envs.rollout_hash --write")
+    write()

@@ -1,0 +1,46 @@
+"""Seeded rollouts are bit-identical to the ones stored before issue 15's refactor
+(``rollout_hash.py`` says what is hashed and how the stored added-mass entries are used)."""
+
+import json
+import shutil
+
+import pytest
+import rollout_hash as rh  # tests/envs/rollout_hash.py (pytest puts this folder on sys.path)
+
+STORED = json.loads(rh.STORED.read_text())
+
+
+@pytest.fixture(scope="module")
+def stored_cache(tmp_path_factory):
+    """An added-mass cache root holding only the stored entries."""
+    import airship_gym.envs.flex_airship  # noqa: F401  (compiled code placed before the switch)
+    import airship_gym.envs.vector  # noqa: F401
+
+    root = tmp_path_factory.mktemp("am_cache")
+    (root / "added_mass").mkdir()
+    for name in STORED["added_mass_entries"]:
+        shutil.copy2(rh.ENTRIES / name, root / "added_mass" / name)
+    mp = pytest.MonkeyPatch()
+    mp.setenv("AIRSHIP_GYM_CACHE", str(root))
+    yield root
+    mp.undo()
+
+
+def _no_new_entries(root):
+    now = sorted(p.name for p in (root / "added_mass").glob("added_mass_*.npz"))
+    new = sorted(set(now) - set(STORED["added_mass_entries"]))
+    assert not new, ("the rollouts solved an added-mass entry that is not stored (a changed "
+                     f"airship file, mode shapes or capytaine version): {new}")
+
+
+@pytest.mark.parametrize("env_id", [k for k in STORED["hashes"] if not k.startswith("vector:")])
+def test_single_env_rollout_bit_identical(stored_cache, env_id):
+    got = rh.single_env_hash(env_id)
+    _no_new_entries(stored_cache)
+    assert got == STORED["hashes"][env_id]
+
+
+def test_vector_env_rollout_bit_identical(stored_cache):
+    got = rh.vector_env_hash()
+    _no_new_entries(stored_cache)
+    assert got == STORED["hashes"]["vector:FlexAirship-v1"]
