@@ -23,14 +23,15 @@ import math
 
 import numpy as np
 
-from airship_gym.envs.core import OBS_SCALES
+from airship_gym.envs.tables import OBS_SCALES, obs_index, thrust_from_action, thrust_to_action
 from airship_gym.envs.tasks import CHANNELS
 
 __all__ = ["CLASSICAL", "ZeroPolicy", "PIDPolicy", "make_policy"]
 
-# observation indices (core.AirshipCore._obs_names)
-O_EV, O_EH, O_EPSI, O_Q, O_R, O_THETA = 0, 1, 2, 7, 8, 10
-O_ELEV, O_RUDDER, O_THRUST = 11, 12, 13
+# observation indices (envs/tables.py OBS_TABLE)
+O_EV, O_EH, O_EPSI, O_Q, O_R, O_THETA = obs_index("airspeed_error", "altitude_error",
+                                                  "heading_error", "q", "r", "pitch")
+O_ELEV, O_RUDDER, O_THRUST = obs_index("elevator", "rudder", "thrust")
 
 SURFACE_LIMIT = math.radians(10.0)    # rad, the controllers' own surface limit
 GAINS = {
@@ -73,7 +74,7 @@ class PIDPolicy:
         s, g = OBS_SCALES, self.g
         if self._first:   # the trim positions the episode starts from
             self.elev0 = float(obs[O_ELEV]) * self.limits[0]
-            self.thrust0 = 0.5 * (float(obs[O_THRUST]) + 1.0) * self.limits[2]
+            self.thrust0 = thrust_from_action(float(obs[O_THRUST]), self.limits[2])
             self._first = False
         e_v = float(obs[O_EV]) * s["airspeed_error"]
         e_h = float(obs[O_EH]) * s["altitude_error"]
@@ -94,7 +95,7 @@ class PIDPolicy:
                 self.ev_int += e_v * self.T
                 t = self.thrust0 - g["thrust_per_v"] * e_v - g["thrust_per_v_int"] * self.ev_int
                 t = float(np.clip(t, 0.0, self.limits[2]))
-                out.append(2.0 * t / self.limits[2] - 1.0)
+                out.append(thrust_to_action(t, self.limits[2]))
             else:                                  # vector: held at 0
                 out.append(0.0)
         return np.asarray(out, dtype=np.float32)

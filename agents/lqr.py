@@ -47,7 +47,13 @@ from scipy.linalg import expm, solve_discrete_are
 
 from airship_gym.analysis.linearize import linearize
 from airship_gym.analysis.trim import trim_level
-from airship_gym.envs.core import OBS_SCALES
+from airship_gym.envs.tables import (
+    N_FLIGHT_OBS,
+    OBS_SCALES,
+    obs_index,
+    thrust_from_action,
+    thrust_to_action,
+)
 from airship_gym.envs.tasks import CHANNELS
 from airship_gym.model.constants import build
 from airship_gym.model.state import euler_from_quat
@@ -55,10 +61,12 @@ from airship_gym.sim import Simulator
 
 __all__ = ["LQRPolicy", "MAX_DEV", "design"]
 
-# observation indices (core.AirshipCore._obs_names)
-O_EV, O_EH, O_EPSI, O_U, O_V, O_W, O_P, O_Q, O_R, O_PHI, O_THETA = range(11)
-O_ELEV, O_RUDDER, O_THRUST = 11, 12, 13
-O_ELASTIC = 15
+# observation indices (envs/tables.py OBS_TABLE)
+O_EV, O_EH, O_EPSI, O_U, O_V, O_W, O_P, O_Q, O_R, O_PHI, O_THETA = obs_index(
+    "airspeed_error", "altitude_error", "heading_error", "u", "v", "w", "p", "q", "r", "roll",
+    "pitch")
+O_ELEV, O_RUDDER, O_THRUST = obs_index("elevator", "rudder", "thrust")
+O_ELASTIC = N_FLIGHT_OBS
 
 SURFACE_LIMIT = math.radians(10.0)   # rad, the same controller surface limit as the PID
 LOAD_DEVIATION = 0.1                 # [E] bending-moment ratio change worth one unit of cost
@@ -319,7 +327,7 @@ class LQRPolicy:
             "int_ev": self.ints["int_ev"], "int_h": self.ints["int_h"],
             "delta_E": float(obs[O_ELEV]) * self.limits[0] - self.trim_u[0],
             "delta_R": float(obs[O_RUDDER]) * self.limits[1] - self.trim_u[1],
-            "T": 0.5 * (float(obs[O_THRUST]) + 1.0) * self.limits[2]
+            "T": thrust_from_action(float(obs[O_THRUST]), self.limits[2])
             - float(self.trim_u[2:2 + self.core.nT].mean()),
         }
         return np.array([val.get(n, 0.0) for n in pd.names])
@@ -365,7 +373,7 @@ class LQRPolicy:
                 out.append((tu[1] + cmds.get(ch, 0.0)) / self.limits[1])
             elif ch == "thrust":
                 t = float(tu[2:2 + self.core.nT].mean()) + cmds.get(ch, 0.0)
-                out.append(2.0 * t / self.limits[2] - 1.0)
+                out.append(thrust_to_action(t, self.limits[2]))
             else:                                   # vector: held at 0
                 out.append(0.0)
         return np.asarray(out, dtype=np.float32)

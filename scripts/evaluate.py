@@ -46,7 +46,7 @@ from _safety import InputError, check_trusted  # noqa: E402
 
 import airship_gym  # noqa: E402,F401  (registers the ids)
 from agents.controllers import make_policy  # noqa: E402
-from airship_gym.envs.core import OBS_SCALES  # noqa: E402
+from airship_gym.envs.tables import OBS_INDEX, OBS_SCALES  # noqa: E402
 
 SUITE_VERSION = 1
 SUITE_SEEDS = tuple(10_000 + i for i in range(100))     # episode i uses SUITE_SEEDS[i]
@@ -147,7 +147,8 @@ def run_episode(env, policy, seed: int, history: dict | None = None) -> dict:
             hist["t"].append(n * core.T)
             for k in HISTORY[1:6]:
                 if k == "heading_error":
-                    hist[k].append(float(np.degrees(obs[2] * OBS_SCALES["heading_error"])))
+                    e = obs[OBS_INDEX["heading_error"]] * OBS_SCALES["heading_error"]
+                    hist[k].append(float(np.degrees(e)))
                 else:
                     hist[k].append(info[k])
             hist["load_ratio"].append(info["load_ratio"])

@@ -33,6 +33,14 @@ import numpy as np
 from airship_gym.analysis.trim import TrimError, trim_level
 from airship_gym.envs import kernels
 from airship_gym.envs.config import ELASTIC_OBS, MAX_HISTORY_BYTES, EnvConfig, episode_steps
+from airship_gym.envs.tables import (
+    OBS_SCALES,
+    OBS_TABLE,
+    STATUS,
+    Status,
+    Variant,
+    physical_to_action,
+)
 from airship_gym.envs.tasks import (
     CHANNELS,
     DEFAULT_REWARD_WEIGHTS,
@@ -59,10 +67,11 @@ from airship_gym.wind import (
     wind_points_x,
 )
 
-__all__ = ["AirshipCore", "ELASTIC_OBS", "START_ALTITUDE", "START_SPEEDS", "STATUS"]
+__all__ = ["AirshipCore", "ELASTIC_OBS", "OBS_SCALES", "START_ALTITUDE", "START_SPEEDS",
+           "STATUS"]
 
-# kernels.measure's status codes: what ended the episode (0: it goes on)
-STATUS = ("", "diverged", "wrinkling", "envelope", "time_limit")
+# STATUS (kernels.measure's status codes -> info['termination']) and OBS_SCALES live in
+# envs/tables.py with the observation table; re-exported here for older imports
 
 START_ALTITUDE = 300.0                           # m (about 1000 ft)
 # m/s, trim speeds 18-28 m/s [E]: cruise speeds of the type, below the paper's 30 m/s cases
@@ -72,8 +81,6 @@ START_SPEEDS = tuple(18.0 + 0.5 * k for k in range(21))
 # beyond normal airship manoeuvring (a few degrees of pitch, ~10 deg of bank in turns)
 ENVELOPE = {"roll": math.radians(45.0), "pitch": math.radians(30.0), "airspeed": (5.0, 50.0),
             "altitude_band": 300.0}
-OBS_SCALES = {"airspeed_error": 5.0, "altitude_error": 50.0, "heading_error": math.pi,
-              "u": 30.0, "v": 5.0, "w": 5.0, "rate": 0.2, "angle": 0.5}
 # the wind fades in over the first seconds of an episode (half cosine): the episode starts
 # from the calm-air trim, and a step into full turbulence would be a sharp-edged gust
 WIND_FADE_IN = 5.0   # s
@@ -241,8 +248,7 @@ class AirshipCore:
         return ranges
 
     def _obs_names(self):
-        names = ["airspeed_error", "altitude_error", "heading_error", "u", "v", "w", "p", "q",
-                 "r", "roll", "pitch", "elevator", "rudder", "thrust", "vector"]
+        names = [e.name for e in OBS_TABLE]
         if self.elastic_obs == "bending":
             for plane in ("vertical", "lateral"):
                 names += [f"bending_{plane}_{e:.1f}m" for e in self.sensor_eps]
@@ -294,7 +300,7 @@ class AirshipCore:
         self._ok = np.ones(B, dtype=bool)
         self._all_mask = np.ones(B, dtype=bool)
         self._pk_shared = self.c0.pk[None, :]
-        self._variant_id = {"flexible": 0, "rigid": 1, "quasi_static": 2}[self.variant]
+        self._variant_id = int(Variant.of(self.variant))
         self._active_idx = np.flatnonzero(self.active).astype(np.int64)
         self._lim = self.rate * self.T
         self._tracked_f = self.tracked.astype(float)
@@ -396,7 +402,7 @@ class AirshipCore:
                                        direction=tuple(track_dir)))
         self.fields[b] = WindField(models) if models else None
         self.k[b] = 0
-        self.status[b] = 0
+        self.status[b] = Status.RUNNING
         self.done[b] = False
         self._started[b] = True
         self._all_started = bool(self._started.all())
@@ -411,10 +417,8 @@ class AirshipCore:
 
     # ------------------------------------------------------------------ pieces
     def _to_action(self, act):
-        """Physical positions (…, 4) -> action units [-1, 1]."""
-        a = act / self.limits
-        a[..., 2] = 2.0 * act[..., 2] / self.limits[2] - 1.0
-        return a
+        """Physical positions (…, 4) -> action units [-1, 1] (``tables.physical_to_action``)."""
+        return physical_to_action(act, self.limits)
 
     def _input_row(self, b):
         nT = self.nT

@@ -9,6 +9,7 @@ below always match the code.
 from __future__ import annotations
 
 import copy
+import functools
 import math
 import sys
 
@@ -21,12 +22,11 @@ from airship_gym.envs.config import episode_steps
 from airship_gym.envs.core import (
     ENVELOPE,
     METRIC_NOT_DEFINED,
-    OBS_SCALES,
     START_ALTITUDE,
     START_SPEEDS,
-    STATUS,
     AirshipCore,
 )
+from airship_gym.envs.tables import CHANNEL_UNITS, OBS_TABLE, STATUS, Status
 from airship_gym.envs.tasks import CHANNELS, DEFAULT_REWARD_WEIGHTS, DOMAIN_RANDOMISATION, TASKS
 
 __all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
@@ -34,27 +34,31 @@ __all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
 
 RENDER_FPS = 10
 
-_ACTION_DOC = {
-    "elevator": ("elevator delta_E (+ trailing edge down)", "a * 25 deg (file's max deflection)"),
-    "rudder": ("rudder delta_R (+ trailing edge left)", "a * 25 deg"),
-    "thrust": ("thrust of each propulsor", "(a + 1) / 2 * 4500 N"),
-    "vector": ("thrust-vector angle (+ tilts the thrust up)", "a * 100 deg"),
+_ACTION_DOC = {     # meaning of each channel; the ranges come from the shipped airship file
+    "elevator": "elevator delta_E (+ trailing edge down)",
+    "rudder": "rudder delta_R (+ trailing edge left)",
+    "thrust": "thrust of each propulsor",
+    "vector": "thrust-vector angle (+ tilts the thrust up)",
 }
-_OBS_DOC = {
-    "airspeed_error": f"(V - V_cmd) / {OBS_SCALES['airspeed_error']:g} m/s",
-    "altitude_error": f"(h - h_cmd) / {OBS_SCALES['altitude_error']:g} m",
-    "heading_error": "wrap(psi - psi_cmd) / pi",
-    "u": f"body u / {OBS_SCALES['u']:g} m/s", "v": f"body v / {OBS_SCALES['v']:g} m/s",
-    "w": f"body w / {OBS_SCALES['w']:g} m/s",
-    "p": f"roll rate / {OBS_SCALES['rate']:g} rad/s",
-    "q": f"pitch rate / {OBS_SCALES['rate']:g} rad/s",
-    "r": f"yaw rate / {OBS_SCALES['rate']:g} rad/s",
-    "roll": f"phi / {OBS_SCALES['angle']:g} rad", "pitch": f"theta / {OBS_SCALES['angle']:g} rad",
-    "elevator": "actual elevator position, action units",
-    "rudder": "actual rudder position, action units",
-    "thrust": "actual thrust per propulsor, action units",
-    "vector": "actual thrust-vector angle, action units",
-}
+
+
+@functools.lru_cache(maxsize=1)
+def _shipped():
+    """(physical range per channel, actuator text) of the shipped Skyship-500 file, for the
+    docstrings (read once, when the first environment class is defined)."""
+    from airship_gym.params.io import load_airship
+
+    ship = load_airship("skyship500")
+    d = ship.fins.max_deflection_deg
+    t = min(th.max_thrust for th in ship.thrusters)
+    mu = min(th.max_vector_angle_deg for th in ship.thrusters)
+    ranges = {"elevator": f"a * {d:g} deg (file's max deflection)", "rudder": f"a * {d:g} deg",
+              "thrust": f"(a + 1) / 2 * {t:g} N", "vector": f"a * {mu:g} deg"}
+    a = ship.actuators
+    lags = (f"surfaces {a.surface_time_constant:g} s, {a.surface_rate_deg_s:g} deg/s; thrust "
+            f"{a.thrust_time_constant:g} s, {a.thrust_rate:g} N/s; vector\n    "
+            f"{a.vector_time_constant:g} s, {a.vector_rate_deg_s:g} deg/s")
+    return ranges, lags
 
 
 def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
@@ -66,22 +70,23 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
                 "fins, controls, thrust), stepped by RK4 (dt = 0.01 s) at 10 Hz\n    control.\n"]
     rows = ["    | Num | Action | Physical range (the shipped Skyship-500 file) |",
             "    |---|---|---|"]
+    ranges, lags = _shipped()
     for i, ch in enumerate(ch for ch in CHANNELS if ch in task.actions):
-        rows.append(f"    | {i} | {_ACTION_DOC[ch][0]} | {_ACTION_DOC[ch][1]} |")
+        rows.append(f"    | {i} | {_ACTION_DOC[ch]} [{CHANNEL_UNITS[ch]}] | {ranges[ch]} |")
     held = [ch for ch in CHANNELS if ch not in task.actions]
     act = ["    ## Action Space\n",
            f"    ``Box(-1, 1, ({len(task.actions)},), float32)``; actions are clipped to "
            "[-1, 1], a non-finite\n    action raises ``ValueError``. Each channel goes "
            "through a first-order lag and a rate\n    limit (airship file ``[actuators]``: "
-           "surfaces 0.15 s, 20 deg/s; thrust 1 s, 2000 N/s; vector\n    0.5 s, 10 deg/s)"
+           f"{lags})"
            + (f"; {', '.join(held)} held at trim.\n" if held else ".\n"), *rows, ""]
     obs = ["    ## Observation Space\n",
            "    ``Box(-inf, inf, (n,), float32)``, each entry scaled to O(1):\n",
            "    | Num | Observation | Scaling |", "    |---|---|---|"]
-    for i, k in enumerate(_OBS_DOC):
-        obs.append(f"    | {i} | {k} | {_OBS_DOC[k]} |")
-    obs += ["    | 15.. | elastic (``elastic_obs``): ``bending`` (default): M_y / M_w, then "
-            "M_z / M_w at ``n_sensors`` stations; ``modal``: q_i / q_ref,i and "
+    for i, e in enumerate(OBS_TABLE):
+        obs.append(f"    | {i} | {e.name} | {e.scaling} |")
+    obs += [f"    | {len(OBS_TABLE)}.. | elastic (``elastic_obs``): ``bending`` (default): "
+            "M_y / M_w, then M_z / M_w at ``n_sensors`` stations; ``modal``: q_i / q_ref,i and "
             "qdot_i / (q_ref,i omega_i); ``none``: nothing | see README |", ""]
     w = dict(DEFAULT_REWARD_WEIGHTS, load=task.load_weight)
     tracked = ", ".join(task.tracked)
@@ -229,7 +234,7 @@ class FlexAirshipEnv(gym.Env):
         core.advance(action)
         status = int(core.status[0])
         info = core.info_row(0)
-        terminated = 0 < status < 4
+        terminated = Status(status).failure
         truncated = bool(core.k[0] >= core.max_steps)    # as TimeLimit: with or without
         #                                                   a termination in the same step
         if terminated:

@@ -23,8 +23,9 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from airship_gym.envs.core import STATUS, AirshipCore
+from airship_gym.envs.core import AirshipCore
 from airship_gym.envs.flex_airship import RENDER_FPS
+from airship_gym.envs.tables import STATUS, Status
 
 __all__ = ["FlexAirshipVectorEnv"]
 
@@ -152,7 +153,7 @@ class FlexAirshipVectorEnv(VectorEnv):
         out: dict = {}
         for i in done:
             m = self.core.episode_metrics(int(i))
-            if status[i] < 4:
+            if Status(status[i]).failure:
                 m["termination"] = STATUS[status[i]]
             for k, v in m.items():
                 if k not in out:

@@ -1,0 +1,147 @@
+"""The environments' observation and action tables, and the codes the kernels exchange.
+
+One place for what several layers read (issue 15): the observation entries (name, scale,
+meaning, in the order ``kernels.measure`` writes them), the action channels and their mapping
+from [-1, 1] to physical units, the model-variant codes and the episode-status codes. The
+core, the generated environment docstrings, the vector environment and ``agents/`` all read
+these; ``tests/envs/test_tables.py`` checks the compiled observation and action mapping
+against them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+__all__ = ["Variant", "Status", "STATUS", "OBS_SCALES", "ObsEntry", "OBS_TABLE", "OBS_INDEX",
+           "N_FLIGHT_OBS", "obs_index", "CHANNEL_UNITS", "thrust_from_action",
+           "thrust_to_action", "action_to_physical", "physical_to_action"]
+
+
+class Variant(IntEnum):
+    """Model variant codes of the compiled constants (``constants.build``'s ``variant``)."""
+
+    FLEXIBLE = 0
+    RIGID = 1
+    QUASI_STATIC = 2
+
+    @classmethod
+    def of(cls, name: str) -> Variant:
+        """The code of a variant name (``"flexible"``, ``"rigid"``, ``"quasi_static"``)."""
+        return cls[name.upper()]
+
+
+class Status(IntEnum):
+    """What ended an episode, as ``kernels.measure`` sets it (RUNNING: it goes on)."""
+
+    RUNNING = 0
+    DIVERGED = 1        # the physics step was not finite
+    WRINKLING = 2       # M_b / M_w >= 1 at a hull station
+    ENVELOPE = 3        # attitude, airspeed or altitude outside the flight envelope
+    TIME_LIMIT = 4      # episode_seconds reached, none of the above
+
+    @property
+    def label(self) -> str:
+        """``info['termination']``: '' while running, else the lower-case name."""
+        return "" if self is Status.RUNNING else self.name.lower()
+
+    @property
+    def failure(self) -> bool:
+        """An ending that is a failure (the reward's ``failure`` term applies)."""
+        return self in (Status.DIVERGED, Status.WRINKLING, Status.ENVELOPE)
+
+
+STATUS = tuple(s.label for s in Status)       # code -> label, as info['termination'] says
+
+# divisors of the observation entries (the scale of each to O(1)) [E]: typical excursions in
+# the tasks (a few m/s of speed error, tens of m of altitude error, ~0.2 rad/s rates)
+OBS_SCALES = {"airspeed_error": 5.0, "altitude_error": 50.0, "heading_error": math.pi,
+              "u": 30.0, "v": 5.0, "w": 5.0, "rate": 0.2, "angle": 0.5}
+
+
+@dataclass(frozen=True)
+class ObsEntry:
+    """One observation entry: ``name``, the ``OBS_SCALES`` key it is divided by (None for
+    the actuator positions, which are in action units) and its meaning."""
+
+    name: str
+    scale: str | None
+    meaning: str
+
+    @property
+    def scaling(self) -> str:
+        """How the entry is scaled, for the docs."""
+        if self.scale is None:
+            return self.meaning
+        unit = {"airspeed_error": "m/s", "altitude_error": "m", "heading_error": "rad",
+                "u": "m/s", "v": "m/s", "w": "m/s", "rate": "rad/s", "angle": "rad"}[self.scale]
+        value = OBS_SCALES[self.scale]
+        return f"{self.meaning} / {'pi' if value == math.pi else f'{value:g}'} {unit}"
+
+
+# the flight part of the observation, in the order kernels.measure writes it
+OBS_TABLE = (
+    ObsEntry("airspeed_error", "airspeed_error", "(V - V_cmd)"),
+    ObsEntry("altitude_error", "altitude_error", "(h - h_cmd)"),
+    ObsEntry("heading_error", "heading_error", "wrap(psi - psi_cmd)"),
+    ObsEntry("u", "u", "body u"),
+    ObsEntry("v", "v", "body v"),
+    ObsEntry("w", "w", "body w"),
+    ObsEntry("p", "rate", "roll rate"),
+    ObsEntry("q", "rate", "pitch rate"),
+    ObsEntry("r", "rate", "yaw rate"),
+    ObsEntry("roll", "angle", "phi"),
+    ObsEntry("pitch", "angle", "theta"),
+    ObsEntry("elevator", None, "actual elevator position, action units"),
+    ObsEntry("rudder", None, "actual rudder position, action units"),
+    ObsEntry("thrust", None, "actual thrust per propulsor, action units"),
+    ObsEntry("vector", None, "actual thrust-vector angle, action units"),
+)
+OBS_INDEX = {e.name: i for i, e in enumerate(OBS_TABLE)}
+N_FLIGHT_OBS = len(OBS_TABLE)       # the elastic entries (``elastic_obs``) start here
+
+
+def obs_index(*names: str) -> tuple[int, ...]:
+    """Indices of the named flight entries (a ``KeyError`` names an unknown one)."""
+    try:
+        return tuple(OBS_INDEX[n] for n in names)
+    except KeyError as e:
+        raise KeyError(f"no observation entry {e.args[0]!r}; known: {list(OBS_INDEX)}") from None
+
+
+# unit of each actuator channel (envs.tasks.CHANNELS order) for the docs
+CHANNEL_UNITS = {"elevator": "rad", "rudder": "rad", "thrust": "N", "vector": "rad"}
+_THRUST = 2          # the thrust channel's column in the (…, 4) channel arrays
+
+
+def thrust_from_action(a, t_max):
+    """Thrust per propulsor [N] of a thrust action in [-1, 1]: (a + 1) / 2 T_max (so a = -1
+    is idle and a = 0, the zero policy, half thrust)."""
+    return 0.5 * (a + 1.0) * t_max
+
+
+def thrust_to_action(t, t_max):
+    """The inverse of :func:`thrust_from_action`."""
+    return 2.0 * t / t_max - 1.0
+
+
+def action_to_physical(a, limits):
+    """Actions in [-1, 1] (…, 4 channels: elevator, rudder, thrust, vector) -> physical
+    positions: a delta_max, a delta_max, (a + 1) / 2 T_max, a mu_max (``limits`` the four
+    maxima). The compiled step (``kernels._advance_row``) applies the same mapping after
+    clipping; ``tests/envs/test_tables.py`` compares the two."""
+    a = np.asarray(a, dtype=float)
+    p = a * limits
+    p[..., _THRUST] = thrust_from_action(a[..., _THRUST], limits[_THRUST])
+    return p
+
+
+def physical_to_action(p, limits):
+    """The inverse of :func:`action_to_physical`."""
+    p = np.asarray(p, dtype=float)
+    a = p / limits
+    a[..., _THRUST] = thrust_to_action(p[..., _THRUST], limits[_THRUST])
+    return a

@@ -1,0 +1,91 @@
+"""The observation/action tables (envs/tables.py) against the compiled kernel that writes the
+observation and maps the actions, and the codes the kernel exchanges with Python."""
+
+import math
+
+import numpy as np
+import pytest
+
+from airship_gym.envs.core import AirshipCore
+from airship_gym.envs.tables import (
+    N_FLIGHT_OBS,
+    OBS_INDEX,
+    OBS_SCALES,
+    OBS_TABLE,
+    STATUS,
+    Status,
+    Variant,
+    action_to_physical,
+    obs_index,
+    physical_to_action,
+)
+from airship_gym.model.state import euler_from_quat
+
+
+@pytest.fixture(scope="module")
+def core():
+    c = AirshipCore(1, "full", elastic_obs="modal")
+    c.reset_rows(np.array([0]), [np.random.default_rng(8)])
+    rng = np.random.default_rng(9)
+    for _ in range(30):
+        c.advance(rng.uniform(-0.7, 0.7, (1, c.n_act)))
+    return c
+
+
+def _table_obs(core):
+    """The flight observation rebuilt in NumPy from the state, by the table."""
+    x, fl = core.X[0], core.flight[0]
+    phi, theta, psi = euler_from_quat(x[3:7])
+    wrap = (psi - core.cmd[0, 2] + math.pi) % (2 * math.pi) - math.pi
+    raw = {"airspeed_error": fl[0] - core.cmd[0, 0], "altitude_error": -x[2] - core.cmd[0, 1],
+           "heading_error": wrap, "u": x[7], "v": x[8], "w": x[9], "p": x[10], "q": x[11],
+           "r": x[12], "roll": phi, "pitch": theta}
+    pos = physical_to_action(core.act[0].copy(), core.limits)
+    raw.update(zip(("elevator", "rudder", "thrust", "vector"), pos, strict=True))
+    return np.array([raw[e.name] / (OBS_SCALES[e.scale] if e.scale else 1.0)
+                     for e in OBS_TABLE])
+
+
+def test_kernel_observation_follows_the_table(core):
+    assert core.obs_names[:N_FLIGHT_OBS] == [e.name for e in OBS_TABLE]
+    np.testing.assert_allclose(core.obs[0, :N_FLIGHT_OBS], _table_obs(core), rtol=2e-6,
+                               atol=1e-6)                      # float32 observation
+    # the modal block after the flight entries
+    N2 = 2 * core.N
+    np.testing.assert_allclose(core.obs[0, N_FLIGHT_OBS:N_FLIGHT_OBS + N2],
+                               core.X[0, 13:13 + N2] / core.q_ref, rtol=2e-6, atol=1e-7)
+
+
+def test_obs_index_names_the_unknown():
+    assert obs_index("q", "pitch") == (OBS_INDEX["q"], OBS_INDEX["pitch"])
+    with pytest.raises(KeyError, match="no observation entry 'theta'"):
+        obs_index("theta")
+
+
+def test_action_mapping_round_trip_and_thrust_convention():
+    lim = np.array([0.4, 0.4, 4500.0, 1.7])
+    a = np.array([[-1.0, 0.25, -1.0, 0.5], [1.0, -0.5, 0.0, -1.0]])
+    p = action_to_physical(a, lim)
+    np.testing.assert_array_equal(p[:, 2], [0.0, 2250.0])      # idle, half thrust
+    np.testing.assert_allclose(physical_to_action(p, lim), a, rtol=0, atol=1e-15)
+
+
+def test_codes():
+    assert STATUS == ("", "diverged", "wrinkling", "envelope", "time_limit")
+    assert [s.failure for s in Status] == [False, True, True, True, False]
+    assert [Variant.of(n) for n in ("flexible", "rigid", "quasi_static")] == [0, 1, 2]
+    for v in ("flexible", "rigid", "quasi_static"):
+        assert AirshipCore(1, "speed", variant=v)._variant_id == Variant.of(v)
+
+
+def test_docstring_ranges_come_from_the_shipped_file():
+    from airship_gym.envs.flex_airship import FlexAirshipEnv, _shipped
+    from airship_gym.params.io import load_airship
+
+    ship = load_airship("skyship500")
+    ranges, lags = _shipped()
+    assert f"a * {ship.fins.max_deflection_deg:g} deg" in ranges["elevator"]
+    assert f"{ship.thrusters[0].max_thrust:g} N" in ranges["thrust"]
+    assert f"surfaces {ship.actuators.surface_time_constant:g} s" in lags
+    assert ranges["thrust"] in FlexAirshipEnv.__doc__ and lags.split("\n")[0] in \
+        FlexAirshipEnv.__doc__
