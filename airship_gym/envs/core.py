@@ -45,6 +45,7 @@ from airship_gym.envs.tasks import (
     CHANNELS,
     DEFAULT_REWARD_WEIGHTS,
     DOMAIN_RANDOMISATION,
+    REWARD_TERMS,
     TASKS,
     TRACK_SCALES,
     TRACKED,
@@ -279,7 +280,7 @@ class AirshipCore:
         self.last_moments = np.zeros((B, 2, self.loads.eps.size))
         self.trim_a = np.zeros((B, 4))       # trim positions in action units
         self.obs = np.zeros((B, len(self.obs_names)), dtype=np.float32)
-        self.terms = np.zeros((B, 5))        # reward terms: tracking, effort, rate, load, failure
+        self.terms = np.zeros((B, len(REWARD_TERMS)))   # reward terms (tasks.REWARD_TERMS)
         self.flight = np.zeros((B, 5))       # airspeed, altitude, phi, theta, psi
         self.cost = np.zeros(B)
         self.reward = np.zeros(B)
@@ -304,8 +305,7 @@ class AirshipCore:
         self._active_idx = np.flatnonzero(self.active).astype(np.int64)
         self._lim = self.rate * self.T
         self._tracked_f = self.tracked.astype(float)
-        self._weights = np.array([self.weights[k] for k in ("tracking", "effort", "rate",
-                                                            "load", "failure")])
+        self._weights = np.array([self.weights[t.name] for t in REWARD_TERMS])
         self._elastic_mode = ELASTIC_OBS.index(self.elastic_obs)
         self._obs_scale = np.array([OBS_SCALES[k] for k in ("airspeed_error", "altitude_error",
                                                             "heading_error", "u", "v", "w",
@@ -521,27 +521,24 @@ class AirshipCore:
                     self._wind_row(b)
         self._measure(mask, True, a)
 
+    def _info_columns(self):
+        """The step info, one (B,) array per key: the reward terms (``tasks.REWARD_TERMS``),
+        then the loads, the cost, the flight quantities and the commands."""
+        fl, cmd = self.flight, self.cmd
+        cols = [(f"reward_{t.name}", self.terms[:, i]) for i, t in enumerate(REWARD_TERMS)]
+        cols += [("load_ratio", self.last_ratio), ("load_station", self.last_station),
+                 ("cost", self.cost), ("airspeed", fl[:, kernels.F_AIRSPEED]),
+                 ("altitude", fl[:, kernels.F_ALTITUDE]), ("airspeed_cmd", cmd[:, 0]),
+                 ("altitude_cmd", cmd[:, 1]), ("heading_cmd", cmd[:, 2])]
+        return cols
+
     def info_row(self, b) -> dict:
         """The step info of row b as floats (the single environment's ``info``)."""
-        t, fl, cmd = self.terms[b], self.flight[b], self.cmd[b]
-        return {"reward_tracking": float(t[0]), "reward_effort": float(t[1]),
-                "reward_rate": float(t[2]), "reward_load": float(t[3]),
-                "reward_failure": float(t[4]), "load_ratio": float(self.last_ratio[b]),
-                "load_station": float(self.loads.eps[self.last_station_idx[b]]),
-                "cost": float(self.cost[b]), "airspeed": float(fl[0]),
-                "altitude": float(fl[1]), "airspeed_cmd": float(cmd[0]),
-                "altitude_cmd": float(cmd[1]), "heading_cmd": float(cmd[2])}
+        return {k: float(v[b]) for k, v in self._info_columns()}
 
     def info_arrays(self) -> dict:
         """The step info of every row as (B,) arrays (the vector environment's ``info``)."""
-        t, fl, cmd = self.terms, self.flight, self.cmd
-        return {"reward_tracking": t[:, 0].copy(), "reward_effort": t[:, 1].copy(),
-                "reward_rate": t[:, 2].copy(), "reward_load": t[:, 3].copy(),
-                "reward_failure": t[:, 4].copy(), "load_ratio": self.last_ratio.copy(),
-                "load_station": self.last_station,
-                "cost": self.cost.copy(), "airspeed": fl[:, 0].copy(),
-                "altitude": fl[:, 1].copy(), "airspeed_cmd": cmd[:, 0].copy(),
-                "altitude_cmd": cmd[:, 1].copy(), "heading_cmd": cmd[:, 2].copy()}
+        return {k: v.copy() for k, v in self._info_columns()}
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(self, b) -> dict:

@@ -27,7 +27,13 @@ from airship_gym.envs.core import (
     AirshipCore,
 )
 from airship_gym.envs.tables import CHANNEL_UNITS, OBS_TABLE, STATUS, Status
-from airship_gym.envs.tasks import CHANNELS, DEFAULT_REWARD_WEIGHTS, DOMAIN_RANDOMISATION, TASKS
+from airship_gym.envs.tasks import (
+    CHANNELS,
+    DEFAULT_REWARD_WEIGHTS,
+    DOMAIN_RANDOMISATION,
+    REWARD_TERMS,
+    TASKS,
+)
 
 __all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
            "FlexAirshipSpeedEnv", "FlexAirshipGustEnv", "RENDER_FPS"]
@@ -90,16 +96,12 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "qdot_i / (q_ref,i omega_i); ``none``: nothing | see README |", ""]
     w = dict(DEFAULT_REWARD_WEIGHTS, load=task.load_weight)
     tracked = ", ".join(task.tracked)
+    floor = w["effort"] + 4 * w["rate"] + w["load"]
+    terms = [f"    * ``{t.name}`` = " + t.formula.format(w=w[t.name], tracked=tracked, floor=floor)
+             for t in REWARD_TERMS]
     rew = ["    ## Rewards\n",
            "    A sum of named terms, each also in ``info['reward_<term>']``:\n",
-           f"    * ``tracking`` = {w['tracking']:g} * mean over ({tracked}) of "
-           "exp(-(e / s)^2), s = 1 m/s, 5 m, 5 deg;",
-           f"    * ``effort`` = -{w['effort']:g} * mean(a^2);",
-           f"    * ``rate`` = -{w['rate']:g} * mean((a - a_prev)^2);",
-           f"    * ``load`` = -{w['load']:g} * (M_b / M_w)^2 at the most loaded hull station;",
-           f"    * ``failure`` (only on a ``terminated`` step) = -{w['failure']:g} * steps left * "
-           f"{w['effort'] + 4 * w['rate'] + w['load']:g} (the worst reward of a flying step), "
-           "so that\n      ending an episode early never pays better than flying on.\n",
+           *[line + (";" if i < len(terms) - 1 else ".\n") for i, line in enumerate(terms)],
            "    ``info['cost']`` = max(0, M_b / M_w - load_limit) for safe RL.\n"]
     cmd = ", ".join(f"{q} +-{r:g} {'m/s' if q == 'airspeed' else 'm' if q == 'altitude' else 'deg'}"
                     for q, r in task.command.items() if r) or "none (hold the initial values)"

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["CHANNELS", "TRACKED", "Task", "TASKS", "DEFAULT_REWARD_WEIGHTS", "TRACK_SCALES",
-           "DOMAIN_RANDOMISATION"]
+__all__ = ["CHANNELS", "TRACKED", "Task", "TASKS", "RewardTerm", "REWARD_TERMS",
+           "DEFAULT_REWARD_WEIGHTS", "TRACK_SCALES", "DOMAIN_RANDOMISATION"]
 
 # actuator channels of the physics input (state.py): elevator, rudder, thrust (both
 # propulsors together), thrust-vector angle (both together)
@@ -18,17 +18,37 @@ CHANNELS = ("elevator", "rudder", "thrust", "vector")
 TRACKED = ("airspeed", "altitude", "heading")
 TRACK_SCALES = {"airspeed": 1.0, "altitude": 5.0, "heading": 0.0872664626}  # m/s, m, rad (5 deg)
 
-DEFAULT_REWARD_WEIGHTS = {
-    "tracking": 1.0,   # mean over tracked channels of exp(-(e / scale)^2), in [0, 1]
-    "effort": 0.05,    # - mean(a^2), a the action in [-1, 1]
-    "rate": 0.05,      # - mean((a - a_prev)^2)
-    "load": 1.0,       # - (M_b / M_w)^2 at the most loaded station
+@dataclass(frozen=True)
+class RewardTerm:
+    """One term of the per-step reward: its ``name`` (``info['reward_<name>']``, the key of
+    ``reward_weights``), default ``weight`` and ``formula`` for the docs (``{w}`` the weight,
+    ``{tracked}`` the task's tracked quantities, ``{floor}`` the worst flying-step reward)."""
+
+    name: str
+    weight: float
+    formula: str
+
+
+# The reward's terms, in the column order of the core's ``terms`` array (the order
+# kernels.measure writes them in; tests/envs/test_tables.py checks it). The formulas are
+# computed in kernels.measure.
+REWARD_TERMS = (
+    # mean over tracked channels of exp(-(e / scale)^2), in [0, 1]
+    RewardTerm("tracking", 1.0, "{w:g} * mean over ({tracked}) of exp(-(e / s)^2), "
+                                "s = 1 m/s, 5 m, 5 deg"),
+    RewardTerm("effort", 0.05, "-{w:g} * mean(a^2)"),                 # a the action in [-1, 1]
+    RewardTerm("rate", 0.05, "-{w:g} * mean((a - a_prev)^2)"),
+    RewardTerm("load", 1.0, "-{w:g} * (M_b / M_w)^2 at the most loaded hull station"),
     # on a failure ending (wrinkling, envelope, divergence): - weight x the steps left x the
     # worst reward of a flying step (effort + 4 rate + load weights), so that ending an
     # episode early never pays better than flying on (without it, a negative per-step
     # reward - the static bending alone costs ~0.18 - taught PPO to crash the airship)
-    "failure": 1.0,
-}
+    RewardTerm("failure", 1.0, "-{w:g} * steps left * {floor:g} (the worst reward of a flying "
+                               "step), only on a ``terminated``\n      step, so that ending an "
+                               "episode early never pays better than flying on"),
+)
+DEFAULT_REWARD_WEIGHTS = {t.name: t.weight for t in REWARD_TERMS}
+
 
 # ranges of the domain randomisation (off by default; each factor uniform in its range)
 DOMAIN_RANDOMISATION = {

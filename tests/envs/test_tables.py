@@ -89,3 +89,26 @@ def test_docstring_ranges_come_from_the_shipped_file():
     assert f"surfaces {ship.actuators.surface_time_constant:g} s" in lags
     assert ranges["thrust"] in FlexAirshipEnv.__doc__ and lags.split("\n")[0] in \
         FlexAirshipEnv.__doc__
+
+
+def test_reward_columns_follow_reward_terms():
+    """The kernel writes the terms in REWARD_TERMS' order: check each column by its formula."""
+    from airship_gym.envs.tasks import REWARD_TERMS
+
+    assert [t.name for t in REWARD_TERMS] == ["tracking", "effort", "rate", "load", "failure"]
+    c = AirshipCore(1, "pitch")
+    c.reset_rows(np.array([0]), [np.random.default_rng(2)])
+    prev = c.a_prev[0].copy()
+    a = np.array([[0.3, -0.6]])
+    c.advance(a)
+    info = c.info_row(0)
+    w = c.weights
+    assert info["reward_effort"] == pytest.approx(-w["effort"] * np.mean(a ** 2), rel=1e-12)
+    assert info["reward_rate"] == pytest.approx(-w["rate"] * np.mean((a[0] - prev) ** 2),
+                                                rel=1e-12)
+    assert info["reward_load"] == pytest.approx(-w["load"] * c.last_ratio[0] ** 2, rel=1e-12)
+    assert info["reward_failure"] == 0.0
+    assert 0.0 < info["reward_tracking"] <= w["tracking"]
+    assert float(c.reward[0]) == pytest.approx(sum(info[f"reward_{t.name}"]
+                                                   for t in REWARD_TERMS), rel=1e-12)
+    assert set(c.info_arrays()) == set(info)
