@@ -33,6 +33,8 @@ import numpy as np
 from airship_gym.analysis.trim import TrimError, trim_level
 from airship_gym.envs import kernels
 from airship_gym.envs.config import ELASTIC_OBS, MAX_HISTORY_BYTES, EnvConfig, episode_steps
+from airship_gym.envs.episode_wind import episode_wind
+from airship_gym.envs.metrics import METRIC_NOT_DEFINED, tracking_metrics  # noqa: F401 (re-exported)
 from airship_gym.envs.tables import (
     OBS_SCALES,
     OBS_TABLE,
@@ -60,11 +62,7 @@ from airship_gym.model.structure import beam_modes, mass_cloud
 from airship_gym.params.io import load_airship
 from airship_gym.sim import SimulationError, Simulator
 from airship_gym.wind import (
-    DiscreteGust,
-    DrydenTurbulence,
     SteadyWind,
-    WindField,
-    dryden_low_altitude,
     wind_points_x,
 )
 
@@ -85,7 +83,6 @@ ENVELOPE = {"roll": math.radians(45.0), "pitch": math.radians(30.0), "airspeed":
 # the wind fades in over the first seconds of an episode (half cosine): the episode starts
 # from the calm-air trim, and a step into full turbulence would be a sharp-edged gust
 WIND_FADE_IN = 5.0   # s
-METRIC_NOT_DEFINED = -1.0    # rise/settling time and overshoot without a commanded change
 
 
 @dataclass(frozen=True)
@@ -382,25 +379,7 @@ class AirshipCore:
         d[2] = math.radians(d[2])
         self.start[b] = (V0, START_ALTITUDE, psi0)
         self.cmd[b] = (V0 + d[0], START_ALTITUDE + d[1], _wrap(psi0 + d[2]))
-        models = []
-        if np.any(self.steady.velocity_ned):
-            models.append(self.steady)
-        if w20 > 0:
-            sig, L = dryden_low_altitude(START_ALTITUDE, w20)
-            models.append(DrydenTurbulence(sig, L, rng, ds=1.0))
-        if self.gust:
-            # [E] one discrete gust per episode: amplitude 2-6 m/s (2.6-8 sigma_w of the gust
-            # task's light turbulence, sigma_w = 0.77 m/s: a strong isolated gust), gradient
-            # length 20-120 m (0.4-2.4 hull lengths, the range that loads the hull in
-            # bending), met after 150-600 m (6-30 s at these speeds)
-            ang = rng.uniform(0.0, 2.0 * np.pi)        # direction normal to the track
-            track_dir = np.array([-math.sin(psi0) * math.cos(ang),
-                                  math.cos(psi0) * math.cos(ang), math.sin(ang)])
-            models.append(DiscreteGust(amplitude=float(rng.uniform(2.0, 6.0)),
-                                       length=float(rng.uniform(20.0, 120.0)),
-                                       start=float(rng.uniform(150.0, 600.0)),
-                                       direction=tuple(track_dir)))
-        self.fields[b] = WindField(models) if models else None
+        self.fields[b] = episode_wind(rng, psi0, START_ALTITUDE, self.steady, w20, self.gust)
         self.k[b] = 0
         self.status[b] = Status.RUNNING
         self.done[b] = False
@@ -544,36 +523,23 @@ class AirshipCore:
     def episode_metrics(self, b) -> dict:
         """End-of-episode metrics of row b: RMS tracking error, rise time (10-90 %), settling
         time (last exit from the band max(5 % of the change, the tracking scale)), overshoot
-        [% of the change] per tracked quantity, peak load ratio and summed cost.
-        ``METRIC_NOT_DEFINED`` (-1) where a metric needs a commanded change (below the
-        tracking scale) or the response never got there."""
+        [% of the change] per tracked quantity (:func:`metrics.tracking_metrics`), peak load
+        ratio and summed cost."""
         n = int(self.k[b])
         out = {"episode_steps": n, "peak_load_ratio": float(self.peak_load[b]),
                "episode_cost": float(self.cost_sum[b])}
-        t = np.arange(n + 1) * self.T
         for i, q in enumerate(TRACKED):
             if not self.tracked[i]:
                 continue
-            e = self.err_hist[b, :n + 1, i]
-            out[f"rms_{q}_error"] = float(np.sqrt(np.mean(e[1:] ** 2))) if n else 0.0
             change = self.cmd[b, i] - self.start[b, i]
             if i == 2:
                 change = _wrap(change)
-            rise = settle = over = METRIC_NOT_DEFINED
-            if abs(change) > self.track_scale[i] and n:
-                prog = 1.0 + e / change          # 0 at the start, 1 on the command
-                i10 = np.flatnonzero(prog >= 0.1)
-                i90 = np.flatnonzero(prog >= 0.9)
-                if i10.size and i90.size:
-                    rise = float(t[i90[0]] - t[i10[0]])
-                band = max(0.05 * abs(change), self.track_scale[i])
-                outside = np.flatnonzero(np.abs(e) > band)
-                if outside.size == 0 or outside[-1] < n:
-                    settle = float(t[outside[-1] + 1]) if outside.size else 0.0
-                over = float(max(0.0, np.max(prog) - 1.0) * 100.0)
-            out[f"rise_time_{q}"] = rise
-            out[f"settling_time_{q}"] = settle
-            out[f"overshoot_{q}"] = over
+            m = tracking_metrics(self.err_hist[b, :n + 1, i], change, self.track_scale[i],
+                                 self.T)
+            out[f"rms_{q}_error"] = m["rms"]
+            out[f"rise_time_{q}"] = m["rise_time"]
+            out[f"settling_time_{q}"] = m["settling_time"]
+            out[f"overshoot_{q}"] = m["overshoot"]
         return out
 
 
