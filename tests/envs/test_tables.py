@@ -112,3 +112,28 @@ def test_reward_columns_follow_reward_terms():
     assert float(c.reward[0]) == pytest.approx(sum(info[f"reward_{t.name}"]
                                                    for t in REWARD_TERMS), rel=1e-12)
     assert set(c.info_arrays()) == set(info)
+
+
+def test_kernel_codes_match_the_tables():
+    """The integer codes numba freezes into kernels.py are the tables' ones."""
+    from airship_gym.envs import kernels
+    from airship_gym.envs.config import ELASTIC_OBS
+
+    assert (kernels.V_FLEXIBLE, kernels.V_QUASI_STATIC) == (Variant.FLEXIBLE,
+                                                            Variant.QUASI_STATIC)
+    assert (kernels.S_RUNNING, kernels.S_DIVERGED, kernels.S_WRINKLING, kernels.S_ENVELOPE,
+            kernels.S_TIME_LIMIT) == tuple(Status)
+    assert (ELASTIC_OBS[kernels.ELASTIC_BENDING], ELASTIC_OBS[kernels.ELASTIC_MODAL]) == \
+        ("bending", "modal")
+    assert kernels.N_FLIGHT_OBS == N_FLIGHT_OBS
+
+
+def test_kernel_records_share_the_core_arrays():
+    """EnvParams/EnvState hold the core's arrays themselves (no copies), so an in-place change
+    of a core array is what the next step sees."""
+    core = AirshipCore(1, "speed")
+    P, S = core._P, core._S
+    assert S.X is core.X and S.obs is core.obs and S.err_hist is core.err_hist
+    assert P.lag is core.lag and P.limits is core.limits and P.max_steps == core.max_steps
+    core.set_max_steps(core.max_steps + 10)
+    assert core._S.err_hist is core.err_hist and core._P.max_steps == core.max_steps

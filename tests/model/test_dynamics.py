@@ -176,6 +176,21 @@ def test_bad_inputs_get_clear_errors(flex):
         build("skyship500", terms={"gravty": False})
 
 
+def test_term_rows_follow_TERMS():
+    """dynamics' T_* row numbers (frozen into the compiled code) are constants.TERMS' order,
+    then the inertial row; term_forces has one row each."""
+    from airship_gym.model import dynamics
+    from airship_gym.model.constants import TERMS
+
+    names = {"gravity": "T_GRAV", "buoyancy": "T_BUOY", "thrust": "T_THRUST",
+             "potential": "T_POT", "viscous": "T_VISC", "fins": "T_FINS", "hull_fins": "T_HF",
+             "axial": "T_AXIAL", "controls": "T_CTRL", "gust": "T_GUST"}
+    assert list(names) == list(TERMS)
+    for i, t in enumerate(TERMS):
+        assert getattr(dynamics, names[t]) == i, t
+    assert dynamics.T_INERTIAL == len(TERMS) and dynamics.N_ROWS == len(TERMS) + 1
+
+
 def test_packed_buffer_layout(flex):
     """The compiled code's slot constants (packed.py) point at the right numbers in c.pk."""
     from airship_gym.model import packed
