@@ -307,6 +307,27 @@ class AirshipCore:
         self._obs_scale = np.array([OBS_SCALES[k] for k in ("airspeed_error", "altitude_error",
                                                             "heading_error", "u", "v", "w",
                                                             "rate", "angle")])
+        self._records()
+
+    def _records(self):
+        """The kernels' two records over this core's arrays (shared, not copied); rebuilt
+        whenever an array is replaced (episode length, per-row constants)."""
+        self._P = kernels.EnvParams(
+            variant=self._variant_id, n_modes=self.N, n_thrusters=self.nT, dt=self.sim.dt,
+            substeps=self.sim.substeps, max_steps=self.max_steps, active=self._active_idx,
+            limits=self.limits, lag=self.lag, rate_step=self._lim,
+            EI_psi2=self.loads.EI_psi2, M_w=self.loads.M_w, track_scale=self.track_scale,
+            tracked=self._tracked_f, weights=self._weights, load_limit=float(self.load_limit),
+            envelope=self._envelope, sensor_idx=self.sensor_idx,
+            elastic_mode=self._elastic_mode, q_ref=self.q_ref, qd_ref=self.qd_ref,
+            obs_scale=self._obs_scale)
+        self._S = kernels.EnvState(
+            X=self.X, U=self.U, GEN=self.GEN, WIND=self.WIND, PK=self._pk(), act=self.act,
+            trim_a=self.trim_a, a_prev=self.a_prev, cmd=self.cmd, et=self.et, k=self.k,
+            err_hist=self.err_hist, peak=self.peak_load, cost_sum=self.cost_sum, obs=self.obs,
+            terms=self.terms, ratio=self.last_ratio, station=self.last_station_idx,
+            moments=self.last_moments, flight=self.flight, cost=self.cost, ok=self._ok,
+            reward=self.reward, status=self.status, done=self.done)
 
     def set_max_steps(self, n: int) -> None:
         """Change the episode length to ``n`` control steps (validated as
@@ -316,6 +337,7 @@ class AirshipCore:
             return
         self.max_steps = _checked_history(self.num, n)
         self.err_hist = np.zeros((self.num, n + 1, 3))
+        self._records()
         self._started[:] = False
         self._all_started = False
 
@@ -353,6 +375,7 @@ class AirshipCore:
             w20 = max(w20, f["wind_w20"])
             if self.PK is None:
                 self.PK = np.tile(self.c0.pk, (self.num, 1))
+                self._records()
             self.PK[b] = c.pk
         V0 = float(START_SPEEDS[rng.integers(len(START_SPEEDS))])
         psi0 = float(rng.uniform(-np.pi, np.pi))
@@ -422,15 +445,7 @@ class AirshipCore:
     def _measure(self, mask, accumulate, a=None):
         """Loads, errors, reward terms, status and observations of the masked rows
         (kernels.measure)."""
-        kernels.measure(
-            self.X, self.U, self.WIND, self._pk(), self._variant_id, self.N, mask, accumulate,
-            self.loads.EI_psi2, self.loads.M_w, self.et, self.cmd, self.track_scale,
-            self._tracked_f, self._weights, self.a_prev if a is None else a, self.a_prev,
-            self.act, self.limits, self.sensor_idx, self._elastic_mode, self.q_ref,
-            self.qd_ref, self._obs_scale, self.k, self.err_hist,
-            self.peak_load, self.cost_sum, self.load_limit, self.obs, self.terms,
-            self.last_ratio, self.last_station_idx, self.last_moments, self.flight, self.cost,
-            self._ok, self._envelope, self.max_steps, self.reward, self.status, self.done)
+        kernels.measure(self._P, self._S, mask, accumulate, self.a_prev if a is None else a)
 
     def _pk(self):
         return self._pk_shared if self.PK is None else self.PK
@@ -482,9 +497,7 @@ class AirshipCore:
         a = self.as_actions(actions)
         adv = kernels.advance if B == 1 else kernels.advance_parallel
         self._ok[:] = True
-        code = adv(self.X, self.U, self.GEN, self.WIND, self._pk(), mask, a, self._active_idx,
-                   self.trim_a, self.act, self.limits, self.lag, self._lim, self.nT,
-                   self.sim.dt, self.sim.substeps, self._ok, self.k, self.done)
+        code = adv(self._P, self._S, mask, a)
         if code == 1:
             raise ValueError(f"action must be finite, got {a[mask].tolist()}")
         if code == 2:

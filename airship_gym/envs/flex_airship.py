@@ -183,6 +183,17 @@ class FlexAirshipEnv(gym.Env):
         self._spec = None
 
     @property
+    def obs_names(self) -> tuple[str, ...]:
+        """The name of each observation entry (``envs/tables.py`` OBS_TABLE, then the elastic
+        entries of ``elastic_obs``)."""
+        return tuple(self.core.obs_names)
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        """The actuator channel of each action entry."""
+        return tuple(self.core.act_names)
+
+    @property
     def spec(self):
         """The spec ``gymnasium.make`` set; its ``max_episode_steps`` is the environment's own
         episode length (a ``TimeLimit`` around it reports its own, which the environment takes

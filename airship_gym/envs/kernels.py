@@ -1,12 +1,19 @@
 """Compiled per-step work of the environment core (:mod:`airship_gym.envs.core`).
 
-Two calls per environment step, over the rows selected by ``mask``:
+Two calls per environment step, over the rows selected by ``mask``; each takes the core's
+two records, :class:`EnvParams` (what the core fixes at construction: model sizes, actuator
+limits and dynamics, load stations, scales, weights, envelope) and :class:`EnvState` (the
+per-row arrays it updates):
 
-* :func:`advance` (and :func:`advance_parallel`, a ``prange`` over the airships): action ->
-  actuator command -> first-order lag and rate limit -> physics input -> one control step of
-  the simulator's compiled RK4 loop (``sim._substeps``, the one right-hand side);
-* :func:`measure`: flight quantities, bending loads at the load stations, tracking errors,
-  reward terms and the float32 observation.
+* :func:`advance` (and :func:`advance_parallel`, a ``prange`` over the airships; both loop
+  over the one row body :func:`_advance_row`): action -> actuator command -> first-order lag
+  and rate limit -> physics input -> one control step of the simulator's compiled RK4 loop
+  (``sim._substeps``, the one right-hand side);
+* :func:`measure`: per row, in this order, :func:`_loads` (bending moments at the load
+  stations), :func:`_flight` (airspeed, altitude, Euler angles), :func:`_errors` (tracking
+  errors and their history), on a step :func:`_reward` (the terms of ``tasks.REWARD_TERMS``,
+  in its column order) and :func:`_status` (what ended the episode, ``tables.Status``), and
+  :func:`_observe` (the float32 observation, in ``tables.OBS_TABLE`` order).
 
 Python does the rest (wind models, which are stateful objects; termination reasons; info).
 Moving this out of NumPy took the single environment's overhead above the physics from
@@ -16,6 +23,8 @@ The formulas are the ones documented in :mod:`airship_gym.envs.core`.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import prange
 
@@ -24,12 +33,74 @@ from airship_gym.model.dynamics import term_forces
 from airship_gym.model.kinematics import dcm_body_to_ned
 from airship_gym.sim import _substeps
 
-__all__ = ["advance", "advance_parallel", "measure"]
+__all__ = ["EnvParams", "EnvState", "advance", "advance_parallel", "measure"]
 
 # columns of the flight array written by measure()
 F_AIRSPEED, F_ALTITUDE, F_PHI, F_THETA, F_PSI = range(5)
-# columns of the reward-term array
-R_TRACK, R_EFFORT, R_RATE, R_LOAD = range(4)
+# model variants and episode status codes (tables.Variant, tables.Status; numba freezes
+# these module constants into the compiled code, tests/envs/test_tables.py compares them)
+V_FLEXIBLE, V_QUASI_STATIC = 0, 2
+S_RUNNING, S_DIVERGED, S_WRINKLING, S_ENVELOPE, S_TIME_LIMIT = range(5)
+ELASTIC_BENDING, ELASTIC_MODAL = 0, 1     # config.ELASTIC_OBS order ("none" writes nothing)
+N_FLIGHT_OBS = 15                          # tables.N_FLIGHT_OBS
+
+
+class EnvParams(NamedTuple):
+    """What an environment core fixes at construction (shapes: B airships, N modes per
+    plane, ns load stations, m sensors)."""
+
+    variant: int              # tables.Variant
+    n_modes: int              # N
+    n_thrusters: int
+    dt: float                 # RK4 step [s]
+    substeps: int             # RK4 steps per control step
+    max_steps: int            # control steps per episode
+    active: np.ndarray        # (n_act,) int64: the channel of each action column
+    limits: np.ndarray        # (4,) delta_max, delta_max, T_max, mu_max
+    lag: np.ndarray           # (4,) exp(-T / tau)
+    rate_step: np.ndarray     # (4,) rate limit x T
+    EI_psi2: np.ndarray       # (N, ns) EI psi'' at the load stations
+    M_w: np.ndarray           # (ns,) wrinkling moments
+    track_scale: np.ndarray   # (3,) tracking scales (airspeed, altitude, heading)
+    tracked: np.ndarray       # (3,) 1.0 where the task tracks the quantity
+    weights: np.ndarray       # (n_terms,) reward weights, tasks.REWARD_TERMS order
+    load_limit: float         # the cost's threshold on M_b / M_w
+    envelope: np.ndarray      # (6,) |phi|, |theta| limits, airspeed range, h0, altitude band
+    sensor_idx: np.ndarray    # (m,) int64 load stations of the bending observation
+    elastic_mode: int         # config.ELASTIC_OBS index
+    q_ref: np.ndarray         # (2N,) modal observation scales
+    qd_ref: np.ndarray        # (2N,)
+    obs_scale: np.ndarray     # (8,) tables.OBS_SCALES in the kernel's order
+
+
+class EnvState(NamedTuple):
+    """The per-row arrays the kernels read and update (B rows)."""
+
+    X: np.ndarray             # (B, n) physics state
+    U: np.ndarray             # (B, n_u) physics input
+    GEN: np.ndarray           # (B, 6 + 2N) generalised input (zeros)
+    WIND: np.ndarray          # (B, n_wind, 3) wind at the wind points
+    PK: np.ndarray            # (1, L) shared constants or (B, L) per row
+    act: np.ndarray           # (B, 4) actuator positions (physical)
+    trim_a: np.ndarray        # (B, 4) trim positions in action units (held channels)
+    a_prev: np.ndarray        # (B, n_act) previous action (clipped)
+    cmd: np.ndarray           # (B, 3) commanded airspeed, altitude, heading
+    et: np.ndarray            # (B,) stiffness factor (domain randomisation)
+    k: np.ndarray             # (B,) int64 control steps this episode
+    err_hist: np.ndarray      # (B, max_steps + 1, 3) tracking errors
+    peak: np.ndarray          # (B,) peak load ratio this episode
+    cost_sum: np.ndarray      # (B,)
+    obs: np.ndarray           # (B, n_obs) float32
+    terms: np.ndarray         # (B, n_terms) reward terms
+    ratio: np.ndarray         # (B,) M_b / M_w at the most loaded station
+    station: np.ndarray       # (B,) int64 that station's index
+    moments: np.ndarray       # (B, 2, ns) M_y, M_z
+    flight: np.ndarray        # (B, 5) F_* columns
+    cost: np.ndarray          # (B,)
+    ok: np.ndarray            # (B,) bool: the last step was finite
+    reward: np.ndarray        # (B,)
+    status: np.ndarray        # (B,) int64 tables.Status
+    done: np.ndarray          # (B,) bool: status != RUNNING
 
 
 @njit(cache=True, inline="always")
@@ -46,216 +117,274 @@ def _check_rows(a, mask, done):
     return 0
 
 
-@njit(cache=True, inline="always")
-def _advance_row(b, X, U, GEN, WIND, PK, a, active, trim_a, act, limits, lag, lim, nT, dt, n,
-                 ok, k):
+@njit(cache=True)
+def _advance_row(P, S, b, a):
+    """One control step of row b (see :func:`advance`).
+
+    A called function, not inlined: with numba 0.68, writes made through a record's
+    attribute (``S.k[b] += 1``) inside a ``prange`` body are lost when the body reads the
+    record itself (measured: the rows of :func:`advance_parallel` did not move; a called
+    function that takes the record works). ``tests/envs/test_rollouts.py`` compares the
+    parallel rows with single environments bit for bit."""
+    act = S.act
     full = np.empty(4)
     for ch in range(4):
-        full[ch] = trim_a[b, ch]
-    for j in range(active.shape[0]):
+        full[ch] = S.trim_a[b, ch]
+    for j in range(P.active.shape[0]):
         v = a[b, j]
-        full[active[j]] = min(1.0, max(-1.0, v))
+        full[P.active[j]] = min(1.0, max(-1.0, v))
+    limits, lag, lim = P.limits, P.lag, P.rate_step
     for ch in range(4):
         tgt = 0.5 * (full[ch] + 1.0) * limits[ch] if ch == 2 else full[ch] * limits[ch]
         y = act[b, ch]
         d = tgt + (y - tgt) * lag[ch] - y
         d = min(lim[ch], max(-lim[ch], d))
         act[b, ch] = y + d
+    U = S.U
+    nT = P.n_thrusters
     U[b, 0] = act[b, 0]
     U[b, 1] = act[b, 1]
     for i in range(nT):
         U[b, 2 + i] = act[b, 2]
         U[b, 2 + nT + i] = act[b, 3]
-    pk = PK[b] if PK.shape[0] > 1 else PK[0]
-    xn = _substeps(X[b].copy(), U[b], GEN[b], WIND[b], pk, dt, n)
+    pk = S.PK[b] if S.PK.shape[0] > 1 else S.PK[0]
+    xn = _substeps(S.X[b].copy(), U[b], S.GEN[b], S.WIND[b], pk, P.dt, P.substeps)
     good = True
     for v in xn:
         if not np.isfinite(v):
             good = False
             break
     if good:
-        X[b] = xn
-    ok[b] = good
-    k[b] += 1
+        S.X[b] = xn
+    S.ok[b] = good
+    S.k[b] += 1
 
 
 @njit(cache=True)
-def advance(X, U, GEN, WIND, PK, mask, a, active, trim_a, act, limits, lag, lim, nT, dt, n,
-            ok, k, done):
+def advance(P, S, mask, a):
     """One control step of the masked rows, one after another. ``a`` (B, n_act) in action
-    units (clipped here), ``active`` the channel of each action column, ``trim_a`` (B, 4) the
-    trim in action units (held channels), ``act`` (B, 4) actuator positions (updated),
-    ``lag`` = exp(-T / tau), ``lim`` = rate T. A row whose step diverged keeps its previous
-    state and gets ok = False. PK: (1, L) shared constants or (B, L) per row. Returns the
-    code of _check_rows; nothing changes unless it is 0."""
-    code = _check_rows(a, mask, done)
+    units (clipped here); channels without an action column hold ``S.trim_a``; the actuator
+    positions ``S.act`` follow the lag and rate limit. A row whose step diverged keeps its
+    previous state and gets ok = False. Returns the code of _check_rows; nothing changes
+    unless it is 0."""
+    code = _check_rows(a, mask, S.done)
     if code:
         return code
-    for b in range(X.shape[0]):
+    for b in range(S.X.shape[0]):
         if mask[b]:
-            _advance_row(b, X, U, GEN, WIND, PK, a, active, trim_a, act, limits, lag, lim, nT,
-                         dt, n, ok, k)
+            _advance_row(P, S, b, a)
     return 0
 
 
 @njit(cache=True, parallel=True)
-def advance_parallel(X, U, GEN, WIND, PK, mask, a, active, trim_a, act, limits, lag, lim, nT,
-                     dt, n, ok, k, done):
+def advance_parallel(P, S, mask, a):
     """:func:`advance` with the rows spread over numba's threads (rows are independent, so
     the result equals the serial one exactly)."""
-    code = _check_rows(a, mask, done)
+    code = _check_rows(a, mask, S.done)
     if code:
         return code
-    for b in prange(X.shape[0]):
+    for b in prange(S.X.shape[0]):
         if mask[b]:
-            _advance_row(b, X, U, GEN, WIND, PK, a, active, trim_a, act, limits, lag, lim, nT,
-                         dt, n, ok, k)
+            _advance_row(P, S, b, a)
     return 0
 
 
-@njit(cache=True)
-def measure(X, U, WIND, PK, variant, N, mask, accumulate, EI_psi2, M_w, et, cmd, scale,
-            tracked, weights, a, a_prev, act, limits, sensor_idx, elastic_mode, q_ref, qd_ref,
-            obs_scale, k, err_hist, peak, cost_sum, load_limit, obs, terms, ratio,
-            station, moments, flight, cost, ok, envelope, max_steps, reward, status, done):
-    """Loads, tracking errors, reward terms and observations of the masked rows.
-
-    Loads: M_y = et q_v EI psi'', M_z = et q_l EI psi'' at the load stations (q the elastic
-    state; q_s of Eq. 34 for the quasi-static variant; zero for rigid), ratio = max over the
-    stations of hypot(M_y, M_z) / M_w. With ``accumulate`` (a step, not a reset) the reward
-    terms (tracking, effort, rate, load and, on a failure ending, failure), the peak load, the
-    cost and a_prev are updated, and ``status`` is set: 0 running,
-    1 diverged (ok False), 2 wrinkling (ratio >= 1), 3 outside the envelope (|phi| >
-    envelope[0], |theta| > envelope[1], airspeed outside envelope[2:4], |h - envelope[4]| >
-    envelope[5]), 4 time limit (k >= max_steps, none of the others); ``done`` = status != 0.
-    The step counter k never exceeds max_steps here (advance refuses a done row)."""
+@njit(cache=True, inline="always")
+def _loads(P, S, b, x):
+    """Bending moments M_y = et q_v EI psi'', M_z = et q_l EI psi'' at the load stations
+    (q the elastic state; q_s of Eq. 34 for the quasi-static variant; zero for rigid) into
+    ``S.moments[b]``; the largest hypot(M_y, M_z) / M_w and its station into ``S.ratio[b]``,
+    ``S.station[b]``. Returns that ratio."""
+    N = P.n_modes
     n2 = 2 * N
-    ns = M_w.shape[0]
-    for b in range(X.shape[0]):
+    EI_psi2, M_w = P.EI_psi2, P.M_w
+    if P.variant == V_FLEXIBLE:
+        q = x[13:13 + n2]              # a view: read only
+    elif P.variant == V_QUASI_STATIC:
+        pk = S.PK[b] if S.PK.shape[0] > 1 else S.PK[0]
+        q = term_forces(x, S.U[b], S.WIND[b], pk)[1]
+    else:
+        q = np.zeros(n2)
+    best = -1.0
+    kbest = 0
+    et = S.et[b]
+    for s in range(M_w.shape[0]):
+        my = 0.0
+        mz = 0.0
+        for i in range(N):
+            mz += q[i] * EI_psi2[i, s]
+            my += q[N + i] * EI_psi2[i, s]
+        my *= et
+        mz *= et
+        S.moments[b, 0, s] = my
+        S.moments[b, 1, s] = mz
+        r = np.sqrt(my * my + mz * mz) / M_w[s]
+        if r > best:
+            best = r
+            kbest = s
+    S.ratio[b] = best
+    S.station[b] = kbest
+    return best
+
+
+@njit(cache=True, inline="always")
+def _flight(S, b, x):
+    """Airspeed at the c.v., altitude and Euler angles of row b into ``S.flight[b]``;
+    returns (airspeed, altitude, phi, theta, psi)."""
+    q0, q1, q2, q3 = x[3], x[4], x[5], x[6]
+    phi = np.arctan2(2.0 * (q0 * q1 + q2 * q3), 1.0 - 2.0 * (q1 * q1 + q2 * q2))
+    st = min(1.0, max(-1.0, 2.0 * (q0 * q2 - q3 * q1)))
+    theta = np.arcsin(st)
+    psi = np.arctan2(2.0 * (q0 * q3 + q1 * q2), 1.0 - 2.0 * (q2 * q2 + q3 * q3))
+    R = dcm_body_to_ned(x[3:7])
+    w0, w1, w2 = S.WIND[b, 0, 0], S.WIND[b, 0, 1], S.WIND[b, 0, 2]
+    vv = 0.0
+    for i in range(3):
+        vi = x[7 + i] - (R[0, i] * w0 + R[1, i] * w1 + R[2, i] * w2)
+        vv += vi * vi
+    vair = np.sqrt(vv)
+    h = -x[2]
+    fl = S.flight
+    fl[b, F_AIRSPEED] = vair
+    fl[b, F_ALTITUDE] = h
+    fl[b, F_PHI] = phi
+    fl[b, F_THETA] = theta
+    fl[b, F_PSI] = psi
+    return vair, h, phi, theta, psi
+
+
+@njit(cache=True, inline="always")
+def _errors(S, b, vair, h, psi):
+    """Tracking errors (airspeed, altitude, wrapped heading) of row b, stored in its error
+    history at step k; returns them."""
+    cmd = S.cmd
+    e0 = vair - cmd[b, 0]
+    e1 = h - cmd[b, 1]
+    e2 = (psi - cmd[b, 2] + np.pi) % (2.0 * np.pi) - np.pi
+    kk = min(S.k[b], S.err_hist.shape[1] - 1)      # defensive: never out of bounds
+    S.err_hist[b, kk, 0] = e0
+    S.err_hist[b, kk, 1] = e1
+    S.err_hist[b, kk, 2] = e2
+    return e0, e1, e2
+
+
+@njit(cache=True, inline="always")
+def _reward(P, S, b, a, e0, e1, e2, best):
+    """The step's reward terms (tracking, effort, rate, load: ``tasks.REWARD_TERMS``
+    order; failure is added by :func:`_status`), their sum, the cost and the peak load of
+    row b; a_prev is updated to the clipped action."""
+    w = P.weights
+    scale, tracked = P.track_scale, P.tracked
+    terms = S.terms
+    nt = 0.0
+    st_ = 0.0
+    es = (e0 / scale[0], e1 / scale[1], e2 / scale[2])
+    for i in range(3):
+        if tracked[i] != 0.0:
+            st_ += np.exp(-es[i] * es[i])
+            nt += 1.0
+    terms[b, 0] = w[0] * st_ / nt
+    na = a.shape[1]
+    ef = 0.0
+    rt = 0.0
+    a_prev = S.a_prev
+    for j in range(na):
+        aj = min(1.0, max(-1.0, a[b, j]))
+        ef += aj * aj
+        d = aj - a_prev[b, j]
+        rt += d * d
+        a_prev[b, j] = aj
+    terms[b, 1] = -w[1] * ef / na
+    terms[b, 2] = -w[2] * rt / na
+    terms[b, 3] = -w[3] * best * best
+    c_ = max(0.0, best - P.load_limit)
+    S.cost[b] = c_
+    S.cost_sum[b] += c_
+    if best > S.peak[b]:
+        S.peak[b] = best
+    S.reward[b] = terms[b, 0] + terms[b, 1] + terms[b, 2] + terms[b, 3]
+
+
+@njit(cache=True, inline="always")
+def _status(P, S, b, best, vair, h, phi, theta):
+    """What ended row b's episode (``tables.Status``): diverged (the step was not finite),
+    wrinkling (ratio >= 1), outside the envelope (|phi| > envelope[0], |theta| >
+    envelope[1], airspeed outside envelope[2:4], |h - envelope[4]| > envelope[5]), time limit
+    (k >= max_steps, none of the others), else running. A failure ending adds the failure
+    term: the rest of the episode at the worst flying-step reward."""
+    env = P.envelope
+    k = S.k[b]
+    if not S.ok[b]:
+        s = S_DIVERGED
+    elif best >= 1.0:
+        s = S_WRINKLING
+    elif (abs(phi) > env[0] or abs(theta) > env[1] or vair < env[2] or vair > env[3]
+          or abs(h - env[4]) > env[5]):
+        s = S_ENVELOPE
+    elif k >= P.max_steps:
+        s = S_TIME_LIMIT
+    else:
+        s = S_RUNNING
+    S.status[b] = s
+    w = P.weights
+    S.terms[b, 4] = 0.0
+    if S_DIVERGED <= s <= S_ENVELOPE:          # the failure endings (tables.Status)
+        floor = w[1] + 4.0 * w[2] + w[3]
+        S.terms[b, 4] = -w[4] * max(0, P.max_steps - k) * floor
+        S.reward[b] += S.terms[b, 4]
+    S.done[b] = s != S_RUNNING
+
+
+@njit(cache=True, inline="always")
+def _observe(P, S, b, x, e0, e1, e2, phi, theta):
+    """Row b's observation (``tables.OBS_TABLE`` order, then the elastic entries)."""
+    o = S.obs[b]
+    sc = P.obs_scale
+    act, limits = S.act, P.limits
+    o[0] = e0 / sc[0]
+    o[1] = e1 / sc[1]
+    o[2] = e2 / sc[2]
+    o[3] = x[7] / sc[3]
+    o[4] = x[8] / sc[4]
+    o[5] = x[9] / sc[5]
+    o[6] = x[10] / sc[6]
+    o[7] = x[11] / sc[6]
+    o[8] = x[12] / sc[6]
+    o[9] = phi / sc[7]
+    o[10] = theta / sc[7]
+    o[11] = act[b, 0] / limits[0]
+    o[12] = act[b, 1] / limits[1]
+    o[13] = 2.0 * act[b, 2] / limits[2] - 1.0
+    o[14] = act[b, 3] / limits[3]
+    o0 = N_FLIGHT_OBS
+    if P.elastic_mode == ELASTIC_BENDING:
+        idx, M_w = P.sensor_idx, P.M_w
+        m = idx.shape[0]
+        for j in range(m):
+            s = idx[j]
+            o[o0 + j] = S.moments[b, 0, s] / M_w[s]
+            o[o0 + m + j] = S.moments[b, 1, s] / M_w[s]
+    elif P.elastic_mode == ELASTIC_MODAL:
+        n2 = 2 * P.n_modes
+        for i in range(n2):
+            o[o0 + i] = x[13 + i] / P.q_ref[i]
+            o[o0 + n2 + i] = x[13 + n2 + i] / P.qd_ref[i]
+
+
+@njit(cache=True)
+def measure(P, S, mask, accumulate, a):
+    """Loads, flight quantities, tracking errors and observations of the masked rows; with
+    ``accumulate`` (a step, not a reset) also the reward terms, the cost, the peak load,
+    a_prev and the status (module docstring). The step counter k never exceeds max_steps
+    here (advance refuses a done row)."""
+    for b in range(S.X.shape[0]):
         if not mask[b]:
             continue
-        x = X[b]
-        pk = PK[b] if PK.shape[0] > 1 else PK[0]
-        if variant == 0:
-            q = x[13:13 + n2]              # a view: read only
-        elif variant == 2:
-            q = term_forces(x, U[b], WIND[b], pk)[1]
-        else:
-            q = np.zeros(n2)
-        best = -1.0
-        kbest = 0
-        for s in range(ns):
-            my = 0.0
-            mz = 0.0
-            for i in range(N):
-                mz += q[i] * EI_psi2[i, s]
-                my += q[N + i] * EI_psi2[i, s]
-            my *= et[b]
-            mz *= et[b]
-            moments[b, 0, s] = my
-            moments[b, 1, s] = mz
-            r = np.sqrt(my * my + mz * mz) / M_w[s]
-            if r > best:
-                best = r
-                kbest = s
-        ratio[b] = best
-        station[b] = kbest
-        ### Flight quantities
-        q0, q1, q2, q3 = x[3], x[4], x[5], x[6]
-        phi = np.arctan2(2.0 * (q0 * q1 + q2 * q3), 1.0 - 2.0 * (q1 * q1 + q2 * q2))
-        st = min(1.0, max(-1.0, 2.0 * (q0 * q2 - q3 * q1)))
-        theta = np.arcsin(st)
-        psi = np.arctan2(2.0 * (q0 * q3 + q1 * q2), 1.0 - 2.0 * (q2 * q2 + q3 * q3))
-        R = dcm_body_to_ned(x[3:7])
-        w0, w1, w2 = WIND[b, 0, 0], WIND[b, 0, 1], WIND[b, 0, 2]
-        vv = 0.0
-        for i in range(3):
-            vi = x[7 + i] - (R[0, i] * w0 + R[1, i] * w1 + R[2, i] * w2)
-            vv += vi * vi
-        vair = np.sqrt(vv)
-        h = -x[2]
-        flight[b, F_AIRSPEED] = vair
-        flight[b, F_ALTITUDE] = h
-        flight[b, F_PHI] = phi
-        flight[b, F_THETA] = theta
-        flight[b, F_PSI] = psi
-        e0 = vair - cmd[b, 0]
-        e1 = h - cmd[b, 1]
-        e2 = (psi - cmd[b, 2] + np.pi) % (2.0 * np.pi) - np.pi
-        kk = min(k[b], err_hist.shape[1] - 1)      # defensive: never out of bounds
-        err_hist[b, kk, 0] = e0
-        err_hist[b, kk, 1] = e1
-        err_hist[b, kk, 2] = e2
-        ### Reward terms
+        x = S.X[b]
+        best = _loads(P, S, b, x)
+        vair, h, phi, theta, psi = _flight(S, b, x)
+        e0, e1, e2 = _errors(S, b, vair, h, psi)
         if accumulate:
-            nt = 0.0
-            st_ = 0.0
-            es = (e0 / scale[0], e1 / scale[1], e2 / scale[2])
-            for i in range(3):
-                if tracked[i] != 0.0:
-                    st_ += np.exp(-es[i] * es[i])
-                    nt += 1.0
-            terms[b, 0] = weights[0] * st_ / nt
-            na = a.shape[1]
-            ef = 0.0
-            rt = 0.0
-            for j in range(na):
-                aj = min(1.0, max(-1.0, a[b, j]))
-                ef += aj * aj
-                d = aj - a_prev[b, j]
-                rt += d * d
-                a_prev[b, j] = aj
-            terms[b, 1] = -weights[1] * ef / na
-            terms[b, 2] = -weights[2] * rt / na
-            terms[b, 3] = -weights[3] * best * best
-            c_ = max(0.0, best - load_limit)
-            cost[b] = c_
-            cost_sum[b] += c_
-            if best > peak[b]:
-                peak[b] = best
-            reward[b] = terms[b, 0] + terms[b, 1] + terms[b, 2] + terms[b, 3]
-            if not ok[b]:
-                status[b] = 1
-            elif best >= 1.0:
-                status[b] = 2
-            elif (abs(phi) > envelope[0] or abs(theta) > envelope[1] or vair < envelope[2]
-                  or vair > envelope[3] or abs(h - envelope[4]) > envelope[5]):
-                status[b] = 3
-            elif k[b] >= max_steps:
-                status[b] = 4
-            else:
-                status[b] = 0
-            # failure endings: the rest of the episode at the worst flying-step reward
-            terms[b, 4] = 0.0
-            if status[b] == 1 or status[b] == 2 or status[b] == 3:
-                floor = weights[1] + 4.0 * weights[2] + weights[3]
-                terms[b, 4] = -weights[4] * max(0, max_steps - k[b]) * floor
-                reward[b] += terms[b, 4]
-            done[b] = status[b] != 0
-        ### Observation
-        o = obs[b]
-        o[0] = e0 / obs_scale[0]
-        o[1] = e1 / obs_scale[1]
-        o[2] = e2 / obs_scale[2]
-        o[3] = x[7] / obs_scale[3]
-        o[4] = x[8] / obs_scale[4]
-        o[5] = x[9] / obs_scale[5]
-        o[6] = x[10] / obs_scale[6]
-        o[7] = x[11] / obs_scale[6]
-        o[8] = x[12] / obs_scale[6]
-        o[9] = phi / obs_scale[7]
-        o[10] = theta / obs_scale[7]
-        o[11] = act[b, 0] / limits[0]
-        o[12] = act[b, 1] / limits[1]
-        o[13] = 2.0 * act[b, 2] / limits[2] - 1.0
-        o[14] = act[b, 3] / limits[3]
-        if elastic_mode == 0:
-            m = sensor_idx.shape[0]
-            for j in range(m):
-                s = sensor_idx[j]
-                o[15 + j] = moments[b, 0, s] / M_w[s]
-                o[15 + m + j] = moments[b, 1, s] / M_w[s]
-        elif elastic_mode == 1:
-            for i in range(n2):
-                o[15 + i] = x[13 + i] / q_ref[i]
-                o[15 + n2 + i] = x[13 + n2 + i] / qd_ref[i]
+            _reward(P, S, b, a, e0, e1, e2, best)
+            _status(P, S, b, best, vair, h, phi, theta)
+        _observe(P, S, b, x, e0, e1, e2, phi, theta)

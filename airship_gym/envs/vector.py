@@ -72,6 +72,17 @@ class FlexAirshipVectorEnv(VectorEnv):
         self._spec = None
 
     @property
+    def obs_names(self) -> tuple[str, ...]:
+        """The name of each observation entry (``envs/tables.py`` OBS_TABLE, then the elastic
+        entries of ``elastic_obs``)."""
+        return tuple(self.core.obs_names)
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        """The actuator channel of each action entry."""
+        return tuple(self.core.act_names)
+
+    @property
     def spec(self):
         """The spec ``make_vec`` set, with ``max_episode_steps`` the airships' episode
         length."""

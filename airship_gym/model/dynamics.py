@@ -85,7 +85,7 @@ from airship_gym.model.packed import (
 )
 
 __all__ = ["derivatives", "derivatives_into", "work_size", "term_forces", "quasi_static_q",
-           "system_mass_matrix", "inertial", "inertia_parts", "solve_spd", "n_wind_points"]
+           "system_mass_matrix", "inertia_parts", "solve_spd", "n_wind_points"]
 
 # rows of term_forces: TERMS of constants.py, then the inertial term
 T_GRAV, T_BUOY, T_THRUST, T_POT, T_VISC, T_FINS, T_HF, T_AXIAL, T_CTRL, T_GUST, T_INERTIAL = \
@@ -273,15 +273,6 @@ def _inertial(out, row, v0, omega, q, qd, ip, c):
                     - jdy - cqy)
     out[row, 5] += (-(wx * hy - wy * hx) - (vx * py - vy * px) - (sdx * vy - sdy * vx)
                     - jdz - cqz)
-
-
-@njit(cache=True)
-def inertial(v0, omega, q, qd, c):
-    """[F_I, M_I, Q_I] of the module docstring as a new (6+2N,) array."""
-    n2 = 2 * int(c[N_MODES])
-    out = np.zeros((1, 6 + n2))
-    _inertial(out, 0, v0, omega, q, qd, inertia_parts(q, c), c)
-    return out[0]
 
 
 @njit(cache=True, inline="always")

@@ -28,7 +28,6 @@ __all__ = [
     "FinGeometry",
     "Geometry",
     "make_stations",
-    "build_geometry",
     "lamb_k_factors",
 ]
 
@@ -327,7 +326,3 @@ class Geometry:
         delta_k = delta_R cos(phi_k). For an X tail every flap moves for both.
         """
         return np.stack([np.sin(self.fins.angles), np.cos(self.fins.angles)], axis=1)
-
-
-def build_geometry(ship: Airship, n_elements: int = 120, n_gauss: int = 4) -> Geometry:
-    return Geometry(ship, n_elements=n_elements, n_gauss=n_gauss)

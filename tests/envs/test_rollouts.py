@@ -75,25 +75,35 @@ def test_vector_rows_equal_single_envs_bit_for_bit(mode):
     assert n_done >= 5
 
 
-def test_random_actions_1e5_steps_all_ids_no_nan():
-    """10^5 random-action airship-steps over all ids (vector envs of 16): observations and
+def _random_rollouts(num_envs, steps):
+    """``steps`` random-action steps of a vector env of ``num_envs`` per id: observations and
     rewards finite, episodes end only by the documented reasons or the time limit."""
     total = 0
     for env_id in ENV_IDS:
-        venv = gym.make_vec(env_id, num_envs=16, vectorization_mode="vector_entry_point")
+        venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
         venv.action_space.seed(0)
         obs, _ = venv.reset(seed=0)
-        steps = 0
-        for _ in range(1250):
+        done_steps = 0
+        for _ in range(steps):
             obs, r, te, tr, info = venv.step(venv.action_space.sample())
-            steps += 16
+            done_steps += num_envs
             assert np.isfinite(obs).all() and np.isfinite(r).all()
             for i in np.flatnonzero(te):
                 assert info["termination"][i] in REASONS
             for i in np.flatnonzero(tr):        # the time limit, with or without an end
                 assert info["episode_steps"][i] == 600
-        total += steps
-    assert total >= 100_000
+        total += done_steps
+    return total
+
+
+def test_random_actions_all_ids_no_nan():
+    """1.2 x 10^4 airship-steps: 610 steps of 4 airships per id, past the 600-step limit."""
+    assert _random_rollouts(4, 610) >= 12_000
+
+
+@pytest.mark.slow   # ~1 min; CI's slow stage
+def test_random_actions_1e5_steps_all_ids_no_nan():
+    assert _random_rollouts(16, 1250) >= 100_000
 
 
 def _hold_trim_peak(env_id, **kw):

@@ -121,8 +121,9 @@ def test_kernel_codes_match_the_tables():
 
     assert (kernels.V_FLEXIBLE, kernels.V_QUASI_STATIC) == (Variant.FLEXIBLE,
                                                             Variant.QUASI_STATIC)
-    assert (kernels.S_RUNNING, kernels.S_DIVERGED, kernels.S_WRINKLING, kernels.S_ENVELOPE,
-            kernels.S_TIME_LIMIT) == tuple(Status)
+    codes = (kernels.S_RUNNING, kernels.S_DIVERGED, kernels.S_WRINKLING, kernels.S_ENVELOPE,
+             kernels.S_TIME_LIMIT)
+    assert codes == tuple(Status)
     assert (ELASTIC_OBS[kernels.ELASTIC_BENDING], ELASTIC_OBS[kernels.ELASTIC_MODAL]) == \
         ("bending", "modal")
     assert kernels.N_FLIGHT_OBS == N_FLIGHT_OBS
@@ -137,3 +138,18 @@ def test_kernel_records_share_the_core_arrays():
     assert P.lag is core.lag and P.limits is core.limits and P.max_steps == core.max_steps
     core.set_max_steps(core.max_steps + 10)
     assert core._S.err_hist is core.err_hist and core._P.max_steps == core.max_steps
+
+
+def test_names_are_public_on_the_envs():
+    import gymnasium as gym
+
+    env = gym.make("FlexAirshipPitch-v1", elastic_obs="modal")
+    names = env.unwrapped.obs_names
+    assert len(names) == env.observation_space.shape[0]
+    assert names[OBS_INDEX["pitch"]] == "pitch" and names[N_FLIGHT_OBS] == "q1"
+    assert env.unwrapped.action_names == ("elevator", "thrust")
+    env.close()
+    venv = gym.make_vec("FlexAirshipSpeed-v1", num_envs=2, vectorization_mode="vector_entry_point")
+    assert venv.unwrapped.action_names == ("thrust",)
+    assert len(venv.unwrapped.obs_names) == venv.single_observation_space.shape[0]
+    venv.close()

@@ -188,7 +188,8 @@ def test_term_rows_follow_TERMS():
     assert list(names) == list(TERMS)
     for i, t in enumerate(TERMS):
         assert getattr(dynamics, names[t]) == i, t
-    assert dynamics.T_INERTIAL == len(TERMS) and dynamics.N_ROWS == len(TERMS) + 1
+    rows = (dynamics.T_INERTIAL, dynamics.N_ROWS)
+    assert rows == (len(TERMS), len(TERMS) + 1)
 
 
 def test_packed_buffer_layout(flex):

@@ -25,16 +25,8 @@ from airship_gym.model.packed import (
     RHO,
 )
 
-# columns of the per-fin state returned by fin_incidence
+# columns of the per-fin state filled by fin_incidence_into
 F_Q0, F_ALPHA, F_UX, F_UY, F_UZ = range(5)
-
-
-@njit(cache=True, inline="always")
-def fin_incidence(vrel, omega, q, qd, c):
-    """:func:`fin_incidence_into` into a new (n_f, 5) array."""
-    fs = np.empty((int(c[N_F]), 5))
-    fin_incidence_into(fs, vrel, omega, q, qd, c)
-    return fs
 
 
 @njit(cache=True, inline="always")
