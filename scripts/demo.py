@@ -60,8 +60,14 @@ def demo(args: Args) -> str:
     out.mkdir(parents=True)
     t0 = time.perf_counter()
     print(f"[1/3] training PPO on {args.env} for {args.timesteps:,} steps ...", flush=True)
+    # ten evaluations over the run, but none more often than once per PPO rollout (the policy
+    # changes only between rollouts: a short run, e.g. the test's 1,024 steps inside one
+    # 4,096-step rollout, evaluated the same policy 42 times, 90 % of its time)
+    cfg = train.load_config("ppo", args.env)
+    rollout = int(cfg.get("n_steps", 2048)) * int(cfg.get("n_envs", 1))   # SB3's default n_steps
     run = train.train(train.Args(algo="ppo", env=args.env, seed=args.seed,
-                                 timesteps=args.timesteps, eval_freq=max(args.timesteps // 10, 1),
+                                 timesteps=args.timesteps,
+                                 eval_freq=max(args.timesteps // 10, rollout),
                                  checkpoint_freq=args.timesteps, out=str(out / "ppo"),
                                  progress=args.progress))
     t1 = time.perf_counter()

@@ -9,23 +9,29 @@ import sys
 from pathlib import Path
 
 import pytest
+from _inprocess import run_script
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
 
 
 def _run(script, *args):
+    """A subprocess, for the Ray sweep only (Ray starts its own workers); the other scripts
+    run in process (``_inprocess.run_script``)."""
     r = subprocess.run([PY, str(ROOT / "scripts" / script), *map(str, args)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-3000:]
     return r.stdout
 
 
+def _in(script, *args):
+    return run_script(script, *args)[0]
+
+
 @pytest.fixture(scope="module")
 def demo_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("demo")
-    stdout = _run("demo.py", "--timesteps", 1024, "--episodes", 1, "--out", out,
-                  "--no-progress")
+    stdout = _in("demo", "--timesteps", 1024, "--episodes", 1, "--out", out, "--no-progress")
     return out, stdout
 
 
@@ -50,7 +56,7 @@ def test_results_table_from_run_folders(demo_dir, tmp_path):
         shutil.copytree(out / "ppo", runs / f"ppo_s{seed}")
     readme = tmp_path / "README.md"
     readme.write_text("intro\n<!-- results:begin -->\nold\n<!-- results:end -->\nrest\n")
-    _run("results.py", "--runs", tmp_path / "runs", "--episodes", 1, "--out",
+    _in("results", "--runs", tmp_path / "runs", "--episodes", 1, "--out",
          tmp_path / "res", "--controllers", "zero", "--readme", readme)
     md = (tmp_path / "res" / "results.md").read_text()
     assert "PPO (2 seeds)" in md and "| zero |" in md and "training steps per seed" in md
@@ -67,7 +73,7 @@ def test_results_table_from_run_folders(demo_dir, tmp_path):
 
 
 def test_evaluate_compares_several_policies(tmp_path):
-    out = _run("evaluate.py", "--policy", "zero,pid", "--env", "FlexAirshipSpeed-v0",
+    out = _in("evaluate", "--policy", "zero,pid", "--env", "FlexAirshipSpeed-v0",
                "--episodes", 1, "--json", "--out", tmp_path)
     res = json.loads(out)
     assert [r["policy"] for r in res["results"]] == ["zero", "pid"]

@@ -4,21 +4,15 @@ model."""
 
 import json
 import pickle
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[2]
-PY = sys.executable
+from _inprocess import run_script
 
 
 def _train(*args):
-    r = subprocess.run([PY, str(ROOT / "scripts" / "train.py"), *args], capture_output=True,
-                       text=True)
-    assert r.returncode == 0, r.stderr[-3000:]
-    return Path(r.stdout.strip().splitlines()[-1])
+    out, _ = run_script("train", *args)
+    return Path(out.strip().splitlines()[-1])
 
 
 def test_ppo_trains_resumes_and_evaluates(tmp_path):
@@ -44,10 +38,9 @@ def test_ppo_trains_resumes_and_evaluates(tmp_path):
     with open(run / "vecnormalize.pkl", "rb") as fh:
         stats2 = pickle.load(fh)
     assert stats2.obs_rms.count > stats.obs_rms.count      # continued from the saved stats
-    r = subprocess.run([PY, str(ROOT / "scripts" / "evaluate.py"), "--policy",
-                        str(run / "model.zip"), "--env", "FlexAirshipSpeed-v0", "--episodes",
-                        "1", "--json"], capture_output=True, text=True, check=True)
-    out = json.loads(r.stdout)
+    stdout, _ = run_script("evaluate", "--policy", run / "model.zip", "--env",
+                           "FlexAirshipSpeed-v0", "--episodes", 1, "--json")
+    out = json.loads(stdout)
     assert np.isfinite(out["mean_return"]) and out["episodes"] == 1
 
 

@@ -1,0 +1,36 @@
+"""Run a script of ``scripts/`` in this process (its ``main(argv)``), as its command line
+would, with stdout and stderr captured: the script tests share the session's imports (torch,
+SB3, the compiled physics) instead of starting a Python per call (issue 15: each subprocess
+paid ~5-10 s of imports and cache loading)."""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import io
+import sys
+from pathlib import Path
+
+SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
+
+
+def _module(name: str):
+    """The script as the module ``name`` (the scripts import one another and their _cli,
+    _safety helpers by these names)."""
+    if str(SCRIPTS) not in sys.path:
+        sys.path.insert(0, str(SCRIPTS))
+    return importlib.import_module(name)
+
+
+def run_script(name: str, *args, expect: int = 0) -> tuple[str, str]:
+    """``python scripts/<name>.py args...`` in process: (stdout, stderr); its exit code must be
+    ``expect``."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            rc = _module(name).main([str(a) for a in args])
+        except SystemExit as exc:                  # argparse errors
+            rc = exc.code
+    rc = 0 if rc is None else rc
+    assert rc == expect, f"{name}.py exited {rc}: {err.getvalue()[-3000:]}"
+    return out.getvalue(), err.getvalue()
