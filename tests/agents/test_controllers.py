@@ -25,11 +25,16 @@ def test_pid_beats_zero_action_on_the_suite(env_id):
     assert pid["mean_rms_altitude_error"] < 0.2 * zero["mean_rms_altitude_error"]
 
 
-def test_evaluate_json_contract_and_same_suite_same_numbers(tmp_path):
-    cmd = [sys.executable, str(ROOT / "scripts" / "evaluate.py"), "--policy", "pid", "--env",
-           "FlexAirshipSpeed-v0", "--episodes", "1", "--json", "--out", str(tmp_path)]
+def test_evaluate_json_contract_and_same_suite_same_numbers(tmp_path, capsys):
+    """The command line in a fresh process and ``evaluate.main`` in this one give the same
+    numbers (the suite is fixed, nothing depends on the process)."""
+    args = ["--policy", "pid", "--env", "FlexAirshipSpeed-v0", "--episodes", "1", "--json",
+            "--out", str(tmp_path)]
+    cmd = [sys.executable, str(ROOT / "scripts" / "evaluate.py"), *args]
     a = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
-    b = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    capsys.readouterr()
+    assert evaluate.main(args) == 0
+    b = json.loads(capsys.readouterr().out)
     for k in ("mean_return", "std_return", "mean_peak_load_ratio", "structural_failures"):
         assert k in a
     assert a == b
