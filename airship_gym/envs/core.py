@@ -146,6 +146,20 @@ def _checked_history(num: int, steps: int) -> int:
     return steps
 
 
+def _entry_point(dispatcher, *args):
+    """The compiled entry point of a numba ``dispatcher`` for the types of ``args``, compiled
+    (or loaded from the cache) now, not run. Calling it skips numba's per-call type
+    resolution, which for the two records costs ~30 us a call (measured: a reset's measure
+    took 32 us through the dispatcher), about 10 % of an environment step. The arguments of
+    every later call have these types: the records are rebuilt (and the entry points bound
+    again) whenever one of their arrays is replaced, the masks are bool and the actions
+    float64 C arrays (``as_actions``)."""
+    sig = tuple(dispatcher.typeof_pyval(x) for x in args)   # (no numba import here: a module
+    #                                   that imports numba joins the compiled sources' hash)
+    dispatcher.compile(sig)
+    return dispatcher.overloads[sig].entry_point
+
+
 def _wrap(a):
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
@@ -328,6 +342,10 @@ class AirshipCore:
             terms=self.terms, ratio=self.last_ratio, station=self.last_station_idx,
             moments=self.last_moments, flight=self.flight, cost=self.cost, ok=self._ok,
             reward=self.reward, status=self.status, done=self.done)
+        mask, a = self._all_mask, np.zeros((self.num, self.n_act))
+        self._measure_k = _entry_point(kernels.measure, self._P, self._S, mask, True, a)
+        self._advance_k = _entry_point(kernels.advance if self.num == 1
+                                       else kernels.advance_parallel, self._P, self._S, mask, a)
 
     def set_max_steps(self, n: int) -> None:
         """Change the episode length to ``n`` control steps (validated as
@@ -445,7 +463,8 @@ class AirshipCore:
     def _measure(self, mask, accumulate, a=None):
         """Loads, errors, reward terms, status and observations of the masked rows
         (kernels.measure)."""
-        kernels.measure(self._P, self._S, mask, accumulate, self.a_prev if a is None else a)
+        self._measure_k(self._P, self._S, mask, bool(accumulate),
+                        self.a_prev if a is None else a)
 
     def _pk(self):
         return self._pk_shared if self.PK is None else self.PK
@@ -490,14 +509,12 @@ class AirshipCore:
         """Advance the rows of ``mask`` (default: all) one control step; ``actions``
         (B, n_act) (rows outside the mask are ignored). Afterwards ``reward``, ``status``
         (STATUS codes), ``obs`` and the info arrays hold the new values of those rows."""
-        B = self.num
-        mask = self._all_mask if mask is None else mask
+        mask = self._all_mask if mask is None else np.ascontiguousarray(mask, dtype=bool)
         if not self._all_started and not self._started[mask].all():
             raise RuntimeError("step() before reset(): call reset() to start an episode first")
         a = self.as_actions(actions)
-        adv = kernels.advance if B == 1 else kernels.advance_parallel
         self._ok[:] = True
-        code = adv(self._P, self._S, mask, a)
+        code = self._advance_k(self._P, self._S, mask, a)
         if code == 1:
             raise ValueError(f"action must be finite, got {a[mask].tolist()}")
         if code == 2:
