@@ -123,12 +123,22 @@ def test_stepping_an_ended_episode_is_refused():
 
 
 def test_human_render_mode_runs_headless():
+    """Human mode draws each step into a pyplot figure (headless here: Agg) and returns no
+    frame; the figure shows the step's state and is closed with the env."""
+    import matplotlib.pyplot as plt
+
     env = gym.make("FlexAirshipHeading-v0", render_mode="human")
     env.reset(seed=0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")     # Agg cannot show a window
         env.step(env.action_space.sample())
+        assert env.render() is None
+    r = env.unwrapped._renderer
+    assert r is not None and r.human and plt.fignum_exists(r.fig.number)
+    assert r.title.get_text().startswith("t =   0.1 s")          # the step just taken
+    fig = r.fig
     env.close()
+    assert not plt.fignum_exists(fig.number)
 
 
 def test_rendered_frame():
