@@ -77,7 +77,10 @@ def _apply(raw, mutation):
         parent[key] = arg
     elif kind == "scale":
         if isinstance(target, (int, float)) and not isinstance(target, bool):
-            parent[key] = target * arg
+            try:
+                parent[key] = target * arg
+            except OverflowError:      # a huge integer set earlier times a float: no file
+                return                 # can hold the product (found by hypothesis)
     elif isinstance(target, dict):
         target[arg[0]] = arg[1]
 
