@@ -26,7 +26,7 @@ from airship_gym.envs.core import (
     START_SPEEDS,
     AirshipCore,
 )
-from airship_gym.envs.tables import CHANNEL_UNITS, OBS_TABLE, STATUS, Status
+from airship_gym.envs.tables import CHANNEL_UNITS, OBS_TABLE, STATUS, NamedSpaces, Status
 from airship_gym.envs.tasks import (
     CHANNELS,
     DEFAULT_REWARD_WEIGHTS,
@@ -162,7 +162,7 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
                       *start, *end, *args, *hist])
 
 
-class FlexAirshipEnv(gym.Env):
+class FlexAirshipEnv(NamedSpaces, gym.Env):
     TASK = "full"
     ID = "FlexAirship-v1"
     SUMMARY = ("Track commanded changes of airspeed, altitude and heading with elevator, rudder, "
@@ -181,17 +181,6 @@ class FlexAirshipEnv(gym.Env):
         self._renderer = None
         self._rows = np.array([0])
         self._spec = None
-
-    @property
-    def obs_names(self) -> tuple[str, ...]:
-        """The name of each observation entry (``envs/tables.py`` OBS_TABLE, then the elastic
-        entries of ``elastic_obs``)."""
-        return tuple(self.core.obs_names)
-
-    @property
-    def action_names(self) -> tuple[str, ...]:
-        """The actuator channel of each action entry."""
-        return tuple(self.core.act_names)
 
     @property
     def spec(self):

@@ -16,8 +16,8 @@ from enum import IntEnum
 
 import numpy as np
 
-__all__ = ["Variant", "Status", "STATUS", "OBS_SCALES", "ObsEntry", "OBS_TABLE", "OBS_INDEX",
-           "N_FLIGHT_OBS", "obs_index", "CHANNEL_UNITS", "thrust_from_action",
+__all__ = ["Variant", "Status", "STATUS", "NamedSpaces", "OBS_SCALES", "ObsEntry", "OBS_TABLE",
+           "OBS_INDEX", "N_FLIGHT_OBS", "obs_index", "CHANNEL_UNITS", "thrust_from_action",
            "thrust_to_action", "action_to_physical", "physical_to_action"]
 
 
@@ -145,3 +145,19 @@ def physical_to_action(p, limits):
     a = p / limits
     a[..., _THRUST] = thrust_to_action(p[..., _THRUST], limits[_THRUST])
     return a
+
+
+class NamedSpaces:
+    """The observation and action entry names of an environment with a ``core``
+    (:class:`~airship_gym.envs.core.AirshipCore`): the single and the vector environment."""
+
+    @property
+    def obs_names(self) -> tuple[str, ...]:
+        """The name of each observation entry (``OBS_TABLE``, then the elastic entries of
+        ``elastic_obs``)."""
+        return tuple(self.core.obs_names)
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        """The actuator channel of each action entry."""
+        return tuple(self.core.act_names)

@@ -25,14 +25,14 @@ from gymnasium.vector.utils import batch_space
 
 from airship_gym.envs.core import AirshipCore
 from airship_gym.envs.flex_airship import RENDER_FPS
-from airship_gym.envs.tables import STATUS, Status
+from airship_gym.envs.tables import STATUS, NamedSpaces, Status
 
 __all__ = ["FlexAirshipVectorEnv"]
 
 _MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
 
 
-class FlexAirshipVectorEnv(VectorEnv):
+class FlexAirshipVectorEnv(NamedSpaces, VectorEnv):
     """B airships of one task (``task``: ``full``, ``pitch``, ``heading``, ``speed``,
     ``gust``); the other kwargs as the single environment's. The time limit is the core's
     ``episode_seconds`` (truncation comes from the environment itself here)."""
@@ -70,17 +70,6 @@ class FlexAirshipVectorEnv(VectorEnv):
         self._all = np.arange(self.num_envs)
         self._renderer = None
         self._spec = None
-
-    @property
-    def obs_names(self) -> tuple[str, ...]:
-        """The name of each observation entry (``envs/tables.py`` OBS_TABLE, then the elastic
-        entries of ``elastic_obs``)."""
-        return tuple(self.core.obs_names)
-
-    @property
-    def action_names(self) -> tuple[str, ...]:
-        """The actuator channel of each action entry."""
-        return tuple(self.core.act_names)
 
     @property
     def spec(self):

@@ -36,41 +36,36 @@ def _digest(h, *arrays) -> None:
         h.update(np.ascontiguousarray(a).tobytes())
 
 
-def single_env_hash(env_id: str) -> str:
-    import gymnasium as gym
-
-    env = gym.make(env_id)
-    rng = np.random.default_rng(11)
+def _rollout_hash(env, reset_seed: int, action_seed: int, steps: int, reset_on_end: bool):
+    """sha256 over a seeded random-action rollout (module docstring); ``reset_on_end``: reset
+    the (single) env after an episode ends (the vector env resets its rows itself)."""
+    rng = np.random.default_rng(action_seed)
     h = hashlib.sha256()
-    obs, _ = env.reset(seed=5)
+    obs, _ = env.reset(seed=reset_seed)
     _digest(h, np.asarray(obs, np.float32))
-    for _ in range(STEPS):
+    for _ in range(steps):
         a = rng.uniform(-0.6, 0.6, env.action_space.shape).astype(np.float32)
         obs, r, te, tr, info = env.step(a)
-        _digest(h, np.asarray(obs, np.float32), np.float64(r), np.array([te, tr]),
-                np.array([info[k] for k in INFO_KEYS], np.float64))
-        if te or tr:
+        _digest(h, np.asarray(obs, np.float32), np.asarray(r, np.float64), np.asarray(te),
+                np.asarray(tr), np.array([info[k] for k in INFO_KEYS], np.float64))
+        if reset_on_end and (te or tr):
             obs, _ = env.reset()
             _digest(h, np.asarray(obs, np.float32))
     env.close()
     return h.hexdigest()
 
 
+def single_env_hash(env_id: str) -> str:
+    import gymnasium as gym
+
+    return _rollout_hash(gym.make(env_id), 5, 11, STEPS, reset_on_end=True)
+
+
 def vector_env_hash(env_id: str = "FlexAirship-v1") -> str:
     import gymnasium as gym
 
     envs = gym.make_vec(env_id, num_envs=VEC_ENVS, vectorization_mode="vector_entry_point")
-    rng = np.random.default_rng(13)
-    h = hashlib.sha256()
-    obs, _ = envs.reset(seed=21)
-    _digest(h, np.asarray(obs, np.float32))
-    for _ in range(VEC_STEPS):
-        a = rng.uniform(-0.6, 0.6, envs.action_space.shape).astype(np.float32)
-        obs, r, te, tr, info = envs.step(a)
-        _digest(h, np.asarray(obs, np.float32), np.asarray(r, np.float64), np.asarray(te),
-                np.asarray(tr), np.array([info[k] for k in INFO_KEYS], np.float64))
-    envs.close()
-    return h.hexdigest()
+    return _rollout_hash(envs, 21, 13, VEC_STEPS, reset_on_end=False)
 
 
 def all_hashes() -> dict[str, str]:
