@@ -34,7 +34,7 @@ from airship_gym.analysis.trim import TrimError, trim_level
 from airship_gym.envs import kernels
 from airship_gym.envs.config import ELASTIC_OBS, MAX_HISTORY_BYTES, EnvConfig, episode_steps
 from airship_gym.envs.episode_wind import episode_wind
-from airship_gym.envs.metrics import METRIC_NOT_DEFINED, tracking_metrics  # noqa: F401 (re-exported)
+from airship_gym.envs.metrics import tracking_metrics
 from airship_gym.envs.tables import (
     OBS_SCALES,
     OBS_TABLE,
@@ -318,9 +318,8 @@ class AirshipCore:
         self._tracked_f = self.tracked.astype(float)
         self._weights = np.array([self.weights[t.name] for t in REWARD_TERMS])
         self._elastic_mode = ELASTIC_OBS.index(self.elastic_obs)
-        self._obs_scale = np.array([OBS_SCALES[k] for k in ("airspeed_error", "altitude_error",
-                                                            "heading_error", "u", "v", "w",
-                                                            "rate", "angle")])
+        # the divisor of each scaled flight entry, in the order the kernel writes them
+        self._obs_div = np.array([OBS_SCALES[e.scale] for e in OBS_TABLE if e.scale is not None])
         self._records()
 
     def _records(self):
@@ -334,7 +333,7 @@ class AirshipCore:
             tracked=self._tracked_f, weights=self._weights, load_limit=float(self.load_limit),
             envelope=self._envelope, sensor_idx=self.sensor_idx,
             elastic_mode=self._elastic_mode, q_ref=self.q_ref, qd_ref=self.qd_ref,
-            obs_scale=self._obs_scale)
+            obs_div=self._obs_div)
         self._S = kernels.EnvState(
             X=self.X, U=self.U, GEN=self.GEN, WIND=self.WIND, PK=self._pk(), act=self.act,
             trim_a=self.trim_a, a_prev=self.a_prev, cmd=self.cmd, et=self.et, k=self.k,

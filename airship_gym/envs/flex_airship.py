@@ -21,12 +21,12 @@ from gymnasium.wrappers import TimeLimit
 from airship_gym.envs.config import episode_steps
 from airship_gym.envs.core import (
     ENVELOPE,
-    METRIC_NOT_DEFINED,
     START_ALTITUDE,
     START_SPEEDS,
     AirshipCore,
 )
-from airship_gym.envs.tables import CHANNEL_UNITS, OBS_TABLE, STATUS, NamedSpaces, Status
+from airship_gym.envs.metrics import METRIC_NOT_DEFINED
+from airship_gym.envs.tables import CHANNEL_UNITS, FAILURES, OBS_TABLE, STATUS, NamedSpaces
 from airship_gym.envs.tasks import (
     CHANNELS,
     DEFAULT_REWARD_WEIGHTS,
@@ -236,7 +236,7 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
         core.advance(action)
         status = int(core.status[0])
         info = core.info_row(0)
-        terminated = Status(status).failure
+        terminated = status in FAILURES
         truncated = bool(core.k[0] >= core.max_steps)    # as TimeLimit: with or without
         #                                                   a termination in the same step
         if terminated:

@@ -38,7 +38,9 @@ __all__ = ["EnvParams", "EnvState", "advance", "advance_parallel", "measure"]
 # columns of the flight array written by measure()
 F_AIRSPEED, F_ALTITUDE, F_PHI, F_THETA, F_PSI = range(5)
 # model variants and episode status codes (tables.Variant, tables.Status; numba freezes
-# these module constants into the compiled code, tests/envs/test_tables.py compares them)
+# these module constants into the compiled code, tests/envs/test_tables.py compares them).
+# Copies rather than imports: a module the kernels import joins the compiled sources' hash,
+# and tables.py also holds the docs' wording, whose every edit would then recompile.
 V_FLEXIBLE, V_QUASI_STATIC = 0, 2
 S_RUNNING, S_DIVERGED, S_WRINKLING, S_ENVELOPE, S_TIME_LIMIT = range(5)
 ELASTIC_BENDING, ELASTIC_MODAL = 0, 1     # config.ELASTIC_OBS order ("none" writes nothing)
@@ -70,7 +72,7 @@ class EnvParams(NamedTuple):
     elastic_mode: int         # config.ELASTIC_OBS index
     q_ref: np.ndarray         # (2N,) modal observation scales
     qd_ref: np.ndarray        # (2N,)
-    obs_scale: np.ndarray     # (8,) tables.OBS_SCALES in the kernel's order
+    obs_div: np.ndarray       # (11,) divisor of each scaled flight entry, tables.OBS_TABLE order
 
 
 class EnvState(NamedTuple):
@@ -339,19 +341,19 @@ def _status(P, S, b, best, vair, h, phi, theta):
 def _observe(P, S, b, x, e0, e1, e2, phi, theta):
     """Row b's observation (``tables.OBS_TABLE`` order, then the elastic entries)."""
     o = S.obs[b]
-    sc = P.obs_scale
+    div = P.obs_div
     act, limits = S.act, P.limits
-    o[0] = e0 / sc[0]
-    o[1] = e1 / sc[1]
-    o[2] = e2 / sc[2]
-    o[3] = x[7] / sc[3]
-    o[4] = x[8] / sc[4]
-    o[5] = x[9] / sc[5]
-    o[6] = x[10] / sc[6]
-    o[7] = x[11] / sc[6]
-    o[8] = x[12] / sc[6]
-    o[9] = phi / sc[7]
-    o[10] = theta / sc[7]
+    o[0] = e0 / div[0]
+    o[1] = e1 / div[1]
+    o[2] = e2 / div[2]
+    o[3] = x[7] / div[3]
+    o[4] = x[8] / div[4]
+    o[5] = x[9] / div[5]
+    o[6] = x[10] / div[6]
+    o[7] = x[11] / div[7]
+    o[8] = x[12] / div[8]
+    o[9] = phi / div[9]
+    o[10] = theta / div[10]
     o[11] = act[b, 0] / limits[0]
     o[12] = act[b, 1] / limits[1]
     o[13] = 2.0 * act[b, 2] / limits[2] - 1.0

@@ -16,9 +16,9 @@ from enum import IntEnum
 
 import numpy as np
 
-__all__ = ["Variant", "Status", "STATUS", "NamedSpaces", "OBS_SCALES", "ObsEntry", "OBS_TABLE",
-           "OBS_INDEX", "N_FLIGHT_OBS", "obs_index", "CHANNEL_UNITS", "thrust_from_action",
-           "thrust_to_action", "action_to_physical", "physical_to_action"]
+__all__ = ["Variant", "Status", "STATUS", "FAILURES", "NamedSpaces", "OBS_SCALES", "ObsEntry",
+           "OBS_TABLE", "OBS_INDEX", "N_FLIGHT_OBS", "obs_index", "CHANNEL_UNITS",
+           "thrust_from_action", "thrust_to_action", "action_to_physical", "physical_to_action"]
 
 
 class Variant(IntEnum):
@@ -55,6 +55,7 @@ class Status(IntEnum):
 
 
 STATUS = tuple(s.label for s in Status)       # code -> label, as info['termination'] says
+FAILURES = frozenset(int(s) for s in Status if s.failure)   # the codes of failure endings
 
 # divisors of the observation entries (the scale of each to O(1)) [E]: typical excursions in
 # the tasks (a few m/s of speed error, tens of m of altitude error, ~0.2 rad/s rates)

@@ -31,7 +31,7 @@ class RewardTerm:
 
 # The reward's terms, in the column order of the core's ``terms`` array (the order
 # kernels.measure writes them in; tests/envs/test_tables.py checks it). The formulas are
-# computed in kernels.measure.
+# computed in kernels._reward and (failure) kernels._status.
 REWARD_TERMS = (
     # mean over tracked channels of exp(-(e / scale)^2), in [0, 1]
     RewardTerm("tracking", 1.0, "{w:g} * mean over ({tracked}) of exp(-(e / s)^2), "

@@ -25,7 +25,7 @@ from gymnasium.vector.utils import batch_space
 
 from airship_gym.envs.core import AirshipCore
 from airship_gym.envs.flex_airship import RENDER_FPS
-from airship_gym.envs.tables import STATUS, NamedSpaces, Status
+from airship_gym.envs.tables import FAILURES, STATUS, NamedSpaces
 
 __all__ = ["FlexAirshipVectorEnv"]
 
@@ -153,7 +153,7 @@ class FlexAirshipVectorEnv(NamedSpaces, VectorEnv):
         out: dict = {}
         for i in done:
             m = self.core.episode_metrics(int(i))
-            if Status(status[i]).failure:
+            if status[i] in FAILURES:
                 m["termination"] = STATUS[status[i]]
             for k, v in m.items():
                 if k not in out:

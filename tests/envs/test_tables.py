@@ -8,6 +8,7 @@ import pytest
 
 from airship_gym.envs.core import AirshipCore
 from airship_gym.envs.tables import (
+    FAILURES,
     N_FLIGHT_OBS,
     OBS_INDEX,
     OBS_SCALES,
@@ -73,6 +74,7 @@ def test_action_mapping_round_trip_and_thrust_convention():
 def test_codes():
     assert STATUS == ("", "diverged", "wrinkling", "envelope", "time_limit")
     assert [s.failure for s in Status] == [False, True, True, True, False]
+    assert sorted(FAILURES) == [Status.DIVERGED, Status.WRINKLING, Status.ENVELOPE]
     assert [Variant.of(n) for n in ("flexible", "rigid", "quasi_static")] == [0, 1, 2]
     for v in ("flexible", "rigid", "quasi_static"):
         assert AirshipCore(1, "speed", variant=v)._variant_id == Variant.of(v)
