@@ -309,7 +309,7 @@ class LQRPolicy:
         self.xhat = {p: None for p in ("longitudinal", "lateral")}
         self._first = False
 
-    def _measured(self, obs, pd, plane):
+    def measured(self, obs, pd, plane):
         """The design state as measured (elastic entries: 0, estimated by the filter)."""
         s, d = OBS_SCALES, self.d
         val = {
@@ -328,7 +328,7 @@ class LQRPolicy:
             "delta_E": float(obs[O_ELEV]) * self.limits[0] - self.trim_u[0],
             "delta_R": float(obs[O_RUDDER]) * self.limits[1] - self.trim_u[1],
             "T": thrust_from_action(float(obs[O_THRUST]), self.limits[2])
-            - float(self.trim_u[2:2 + self.core.nT].mean()),
+            - float(self.trim_u[self.core.lay.thrust].mean()),
         }
         return np.array([val.get(n, 0.0) for n in pd.names])
 
@@ -341,7 +341,7 @@ class LQRPolicy:
             pd = self.d.get(plane)
             if pd is None:
                 continue
-            z = meas = self._measured(obs, pd, plane)
+            z = meas = self.measured(obs, pd, plane)
             if pd.L is not None:
                 ys = obs[O_ELASTIC:O_ELASTIC + 2 * self.ns]
                 # the bending observation: vertical-plane sensors first, then lateral
@@ -372,7 +372,7 @@ class LQRPolicy:
             elif ch == "rudder":
                 out.append((tu[1] + cmds.get(ch, 0.0)) / self.limits[1])
             elif ch == "thrust":
-                t = float(tu[2:2 + self.core.nT].mean()) + cmds.get(ch, 0.0)
+                t = float(tu[self.core.lay.thrust].mean()) + cmds.get(ch, 0.0)
                 out.append(thrust_to_action(t, self.limits[2]))
             else:                                   # vector: held at 0
                 out.append(0.0)
@@ -380,7 +380,7 @@ class LQRPolicy:
 
     def _limit(self, inputs, c):
         tu = self.trim_u
-        t0 = float(tu[2:2 + self.core.nT].mean())
+        t0 = float(tu[self.core.lay.thrust].mean())
         out = c.copy()
         for j, ch in enumerate(inputs):
             if ch == "elevator":

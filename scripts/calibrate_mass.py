@@ -102,11 +102,11 @@ def fit(ship):
     return build(ship, x0 + res.x * scale), res
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="compare with the shipped file")
     ap.add_argument("--airship", default="skyship500_v0")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     ship = load_airship(args.airship)
     fitted, res = fit(ship)
     w = frequencies(fitted)

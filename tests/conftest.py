@@ -23,3 +23,33 @@ def ellipsoid():
 def sky_summary():
     from airship_gym.analysis.modal import modal_summary
     return modal_summary("skyship500")
+
+
+@pytest.fixture(scope="session")
+def built():
+    """``built(ship="skyship500", variant="flexible", **kw)``: :func:`constants.build`, one
+    call per distinct argument set per session (the BEM entry is cached on disk, but the
+    modal analysis and the packing are redone by every build). Tests must not write into the
+    arrays they get (``replace``/``_replace`` make copies)."""
+    from airship_gym.model.constants import build
+
+    memo: dict = {}
+
+    def get(ship="skyship500", variant="flexible", **kw):
+        key = (ship, variant, tuple(sorted((k, repr(v)) for k, v in kw.items())))
+        if key not in memo:
+            memo[key] = build(ship, variant, **kw)
+        return memo[key]
+
+    return get
+
+
+@pytest.fixture(scope="session")
+def sky_flex(built):
+    """The shipped Skyship-500, flexible, 2 modes per plane (shared by the session)."""
+    return built()
+
+
+@pytest.fixture(scope="session")
+def sky_rigid(built):
+    return built(variant="rigid")

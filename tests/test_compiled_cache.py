@@ -28,7 +28,7 @@ GRAVITY_PROBE = textwrap.dedent("""
     import sys, time
     from pathlib import Path
     import numpy as np
-    from airship_gym.model import packed as P
+    from airship_gym.model import accessors as P
     from airship_gym.model.forces.gravity_buoyancy import gravity
     import airship_gym
     assert Path(airship_gym.__file__).resolve().is_relative_to(Path(sys.argv[1]).resolve())
@@ -62,6 +62,7 @@ def _run(script: str, env: dict, *args, cwd: Path) -> subprocess.CompletedProces
                           capture_output=True, text=True, timeout=600)
 
 
+@pytest.mark.slow      # two fresh interpreters compiling (~10 s): CI's slow stage
 def test_edit_while_running_never_leaves_stale_machine_code(tmp_path):
     """Issue 13's sequence: process A imports the old sources; the file an inlined function
     comes from is edited; process B imports and compiles the new sources; then A compiles and
@@ -215,6 +216,7 @@ READ_ONLY_PROBE = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow      # a fresh interpreter in a read-only mount (~10 s): CI's slow stage
 @pytest.mark.skipif(not _readonly_available(), reason="needs root and mount namespaces")
 def test_read_only_install_without_home_falls_back_with_one_warning(tmp_path):
     """Non-editable install, read-only site-packages, read-only home, no cache variable: the

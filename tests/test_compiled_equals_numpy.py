@@ -10,8 +10,8 @@ import pytest
 
 from airship_gym.envs.core import AirshipCore
 from airship_gym.envs.kernels import F_PHI, F_PSI, F_THETA
+from airship_gym.envs.tables import physical_to_action
 from airship_gym.model.added_mass import AddedMass
-from airship_gym.model.constants import build
 from airship_gym.model.forces.potential_flow import add_added_mass_matrix
 from airship_gym.model.state import euler_from_quat
 
@@ -56,10 +56,11 @@ def test_kernel_action_mapping_inverts_core_mapping():
     core = AirshipCore(1, "full")
     core.reset_rows(np.array([0]), [np.random.default_rng(0)])
     core.lag[:] = 0.0
-    core._lim[:] = np.inf
+    core.rate_step[:] = np.inf
     a = np.array([[0.7, -0.4, -0.3, 0.55]])
     core.advance(a)
-    np.testing.assert_allclose(core._to_action(core.act[0].copy())[core._active_idx], a[0],
+    back = physical_to_action(core.act[0].copy(), core.limits)
+    np.testing.assert_allclose(back[np.flatnonzero(core.active)], a[0],
                                rtol=0, atol=1e-14)
     # and the documented forward mapping: a delta_max, (a + 1)/2 T_max, a mu_max
     lim = core.limits
@@ -68,8 +69,8 @@ def test_kernel_action_mapping_inverts_core_mapping():
                                rtol=1e-15)
 
 
-def test_compiled_M_AT_equals_numpy_at_nonzero_q():
-    c = build("skyship500", "flexible", 2)
+def test_compiled_M_AT_equals_numpy_at_nonzero_q(sky_flex):
+    c = sky_flex
     am = AddedMass(M_rr=c.M_rr, M_rq=c.M_rq, M_qq=c.M_qq, M_rs=c.M_rs, M_qs=c.M_qs,
                    M_ss=c.M_ss, n_panels=0)
     for q in (np.array([0.01, -0.02, 0.03, 0.005]), np.array([-0.2, 0.1, 0.05, -0.3])):

@@ -7,13 +7,12 @@ from numba import njit
 
 from airship_gym.analysis.trim import trim_generalised
 from airship_gym.integrators import rk4_accumulate, rk4_combine, rk4_finish, rk4_stage, rk4_step
-from airship_gym.model.constants import build
 from airship_gym.sim import Simulator
 
 
 @pytest.fixture(scope="module")
-def flex_sim():
-    sim = Simulator(build("skyship500", "flexible"))
+def flex_sim(sky_flex):
+    sim = Simulator(sky_flex)
     tr = trim_generalised(sim, 30.0)
     u = tr.u.copy()
     u[0] = np.deg2rad(10.0)      # the paper's case 1 step: every state moves

@@ -72,9 +72,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from airship_gym.model.accessors import VARIANT
 from airship_gym.model.constants import TERMS
 from airship_gym.model.forces.potential_flow import added_mass_matrix
-from airship_gym.model.packed import VARIANT
 from airship_gym.model.state import euler_from_quat, quat_from_euler
 
 __all__ = ["QSReading", "READINGS", "reading", "QuasiStaticPoint", "static_deformation_qs",

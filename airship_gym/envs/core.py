@@ -51,6 +51,7 @@ from airship_gym.envs.tasks import (
     TASKS,
     TRACK_SCALES,
     TRACKED,
+    failure_floor,
 )
 from airship_gym.model.constants import build
 from airship_gym.model.dynamics import term_forces
@@ -209,7 +210,7 @@ class AirshipCore:
         lay = self.sim.layout
         self.lay = lay
         self.N = c0.N
-        self.nT = lay.n_thrusters
+        self.n_thrusters = lay.n_thrusters
         self.x_wind = wind_points_x(c0)
         self.n_wind = self.x_wind.size
         # With the gust strip term off (the -v0 ids) its stations ahead of eps_V are not
@@ -314,7 +315,7 @@ class AirshipCore:
         self._pk_shared = self.c0.pk[None, :]
         self._variant_id = int(Variant.of(self.variant))
         self._active_idx = np.flatnonzero(self.active).astype(np.int64)
-        self._lim = self.rate * self.T
+        self.rate_step = self.rate * self.T    # rate limit x control step, per channel
         self._tracked_f = self.tracked.astype(float)
         self._weights = np.array([self.weights[t.name] for t in REWARD_TERMS])
         self._elastic_mode = ELASTIC_OBS.index(self.elastic_obs)
@@ -326,11 +327,12 @@ class AirshipCore:
         """The kernels' two records over this core's arrays (shared, not copied); rebuilt
         whenever an array is replaced (episode length, per-row constants)."""
         self._P = kernels.EnvParams(
-            variant=self._variant_id, n_modes=self.N, n_thrusters=self.nT, dt=self.sim.dt,
+            variant=self._variant_id, n_modes=self.N, n_thrusters=self.n_thrusters, dt=self.sim.dt,
             substeps=self.sim.substeps, max_steps=self.max_steps, active=self._active_idx,
-            limits=self.limits, lag=self.lag, rate_step=self._lim,
+            limits=self.limits, lag=self.lag, rate_step=self.rate_step,
             EI_psi2=self.loads.EI_psi2, M_w=self.loads.M_w, track_scale=self.track_scale,
-            tracked=self._tracked_f, weights=self._weights, load_limit=float(self.load_limit),
+            tracked=self._tracked_f, weights=self._weights,
+            failure_floor=float(failure_floor(self.weights)), load_limit=float(self.load_limit),
             envelope=self._envelope, sensor_idx=self.sensor_idx,
             elastic_mode=self._elastic_mode, q_ref=self.q_ref, qd_ref=self.qd_ref,
             obs_div=self._obs_div)
@@ -345,6 +347,11 @@ class AirshipCore:
         self._measure_k = _entry_point(kernels.measure, self._P, self._S, mask, True, a)
         self._advance_k = _entry_point(kernels.advance if self.num == 1
                                        else kernels.advance_parallel, self._P, self._S, mask, a)
+
+    @property
+    def params(self) -> kernels.EnvParams:
+        """The kernels' fixed inputs (read only: the core rebuilds them when it changes)."""
+        return self._P
 
     def set_max_steps(self, n: int) -> None:
         """Change the episode length to ``n`` control steps (validated as
@@ -403,9 +410,8 @@ class AirshipCore:
         x[0:3] = (0.0, 0.0, -START_ALTITUDE)
         self.X[b] = x
         self.GEN[b] = 0.0
-        nT = self.nT
-        trim_act = np.array([tr.u[0], tr.u[1], tr.u[2:2 + nT].mean(),
-                             tr.u[2 + nT:2 + 2 * nT].mean()])
+        lay = self.lay
+        trim_act = np.array([tr.u[0], tr.u[1], tr.u[lay.thrust].mean(), tr.u[lay.vector].mean()])
         self.act[b] = trim_act
         self._input_row(b)
         # the agent's previous action: the trim positions in action units
@@ -440,12 +446,11 @@ class AirshipCore:
         return physical_to_action(act, self.limits)
 
     def _input_row(self, b):
-        nT = self.nT
         a = self.act[b]
         u = self.U[b]
         u[0], u[1] = a[0], a[1]
-        u[2:2 + nT] = a[2]
-        u[2 + nT:2 + 2 * nT] = a[3]
+        u[self.lay.thrust] = a[2]
+        u[self.lay.vector] = a[3]
 
     def _wind_row(self, b):
         f = self.fields[b]
@@ -472,7 +477,7 @@ class AirshipCore:
         """The elastic coordinates behind row b's loads: the state's q (flexible), q_s of
         Eq. (34) (quasi-static), zeros (rigid)."""
         if self.variant == "flexible":
-            return self.X[b, 13:13 + 2 * self.N].copy()
+            return self.X[b, self.lay.q].copy()
         if self.variant == "quasi_static":
             pk = self.c0.pk if self.PK is None else self.PK[b]
             return term_forces(self.X[b], self.U[b], self.WIND[b], pk)[1]

@@ -33,6 +33,7 @@ from airship_gym.envs.tasks import (
     DOMAIN_RANDOMISATION,
     REWARD_TERMS,
     TASKS,
+    failure_floor,
 )
 
 __all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
@@ -96,7 +97,7 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "qdot_i / (q_ref,i omega_i); ``none``: nothing | see README |", ""]
     w = dict(DEFAULT_REWARD_WEIGHTS, load=task.load_weight)
     tracked = ", ".join(task.tracked)
-    floor = w["effort"] + 4 * w["rate"] + w["load"]
+    floor = failure_floor(w, REWARD_TERMS)
     terms = [f"    * ``{t.name}`` = " + t.formula.format(w=w[t.name], tracked=tracked, floor=floor)
              for t in REWARD_TERMS]
     rew = ["    ## Rewards\n",

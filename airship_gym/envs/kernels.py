@@ -23,12 +23,15 @@ The formulas are the ones documented in :mod:`airship_gym.envs.core`.
 
 from __future__ import annotations
 
+import types
 from typing import NamedTuple
 
 import numpy as np
 from numba import prange
 
 from airship_gym._jit import njit
+from airship_gym.envs.reward_formulas import StepInputs
+from airship_gym.envs.reward_kernel import FAILURE, step_terms
 from airship_gym.model.dynamics import term_forces
 from airship_gym.model.kinematics import dcm_body_to_ned
 from airship_gym.sim import _substeps
@@ -66,6 +69,7 @@ class EnvParams(NamedTuple):
     track_scale: np.ndarray   # (3,) tracking scales (airspeed, altitude, heading)
     tracked: np.ndarray       # (3,) 1.0 where the task tracks the quantity
     weights: np.ndarray       # (n_terms,) reward weights, tasks.REWARD_TERMS order
+    failure_floor: float      # tasks.failure_floor: the worst reward of a flying step
     load_limit: float         # the cost's threshold on M_b / M_w
     envelope: np.ndarray      # (6,) |phi|, |theta| limits, airspeed range, h0, altitude band
     sensor_idx: np.ndarray    # (m,) int64 load stations of the bending observation
@@ -162,26 +166,15 @@ def _advance_row(P, S, b, a):
     S.k[b] += 1
 
 
-@njit(cache=True)
-def advance(P, S, mask, a):
-    """One control step of the masked rows, one after another. ``a`` (B, n_act) in action
-    units (clipped here); channels without an action column hold ``S.trim_a``; the actuator
-    positions ``S.act`` follow the lag and rate limit. A row whose step diverged keeps its
-    previous state and gets ok = False. Returns the code of _check_rows; nothing changes
-    unless it is 0."""
-    code = _check_rows(a, mask, S.done)
-    if code:
-        return code
-    for b in range(S.X.shape[0]):
-        if mask[b]:
-            _advance_row(P, S, b, a)
-    return 0
-
-
-@njit(cache=True, parallel=True)
-def advance_parallel(P, S, mask, a):
-    """:func:`advance` with the rows spread over numba's threads (rows are independent, so
-    the result equals the serial one exactly)."""
+def _advance(P, S, mask, a):
+    """One control step of the masked rows. ``a`` (B, n_act) in action units (clipped
+    here); channels without an action column hold ``S.trim_a``; the actuator positions
+    ``S.act`` follow the lag and rate limit. A row whose step diverged keeps its previous
+    state and gets ok = False. Returns the code of _check_rows; nothing changes unless it
+    is 0. Compiled twice from this one body: :func:`advance` (rows one after another; a
+    ``prange`` outside a parallel function is a ``range``) and :func:`advance_parallel`
+    (rows over numba's threads; rows are independent, so the result equals the serial one
+    exactly)."""
     code = _check_rows(a, mask, S.done)
     if code:
         return code
@@ -189,6 +182,20 @@ def advance_parallel(P, S, mask, a):
         if mask[b]:
             _advance_row(P, S, b, a)
     return 0
+
+
+def _named_copy(f, name):
+    """``f`` under another name: numba's on-disk cache indexes a function by its qualified
+    name and line, not by its compile flags, so the two compilations of one body need two
+    names (else the parallel one could load the serial machine code)."""
+    g = types.FunctionType(f.__code__, f.__globals__, name, f.__defaults__, f.__closure__)
+    g.__qualname__ = g.__name__ = name
+    g.__doc__, g.__module__ = f.__doc__, f.__module__
+    return g
+
+
+advance = njit(cache=True)(_named_copy(_advance, "advance"))
+advance_parallel = njit(cache=True, parallel=True)(_named_copy(_advance, "advance_parallel"))
 
 
 @njit(cache=True, inline="always")
@@ -271,21 +278,12 @@ def _errors(S, b, vair, h, psi):
 
 
 @njit(cache=True, inline="always")
-def _reward(P, S, b, a, e0, e1, e2, best):
-    """The step's reward terms (tracking, effort, rate, load: ``tasks.REWARD_TERMS``
-    order; failure is added by :func:`_status`), their sum, the cost and the peak load of
-    row b; a_prev is updated to the clipped action."""
-    w = P.weights
-    scale, tracked = P.track_scale, P.tracked
-    terms = S.terms
-    nt = 0.0
-    st_ = 0.0
-    es = (e0 / scale[0], e1 / scale[1], e2 / scale[2])
-    for i in range(3):
-        if tracked[i] != 0.0:
-            st_ += np.exp(-es[i] * es[i])
-            nt += 1.0
-    terms[b, 0] = w[0] * st_ / nt
+def _reward(P, S, b, a, e, best):
+    """The step's reward terms (the per-step rows of ``tasks.REWARD_TERMS``, by the generated
+    :func:`reward_kernel.step_terms`; the ending term is added by :func:`_status`), their
+    sum, the cost and the peak load of row b; a_prev is updated to the clipped action.
+    ``e``: the tracking errors (airspeed, altitude, heading)."""
+    scale = P.track_scale
     na = a.shape[1]
     ef = 0.0
     rt = 0.0
@@ -296,15 +294,15 @@ def _reward(P, S, b, a, e0, e1, e2, best):
         d = aj - a_prev[b, j]
         rt += d * d
         a_prev[b, j] = aj
-    terms[b, 1] = -w[1] * ef / na
-    terms[b, 2] = -w[2] * rt / na
-    terms[b, 3] = -w[3] * best * best
+    s = StepInputs((e[0] / scale[0], e[1] / scale[1], e[2] / scale[2]), P.tracked, ef, rt,
+                   na, best)
+    total = step_terms(P.weights, s, S.terms, b)
     c_ = max(0.0, best - P.load_limit)
     S.cost[b] = c_
     S.cost_sum[b] += c_
     if best > S.peak[b]:
         S.peak[b] = best
-    S.reward[b] = terms[b, 0] + terms[b, 1] + terms[b, 2] + terms[b, 3]
+    S.reward[b] = total
 
 
 @njit(cache=True, inline="always")
@@ -328,24 +326,23 @@ def _status(P, S, b, best, vair, h, phi, theta):
     else:
         s = S_RUNNING
     S.status[b] = s
-    w = P.weights
-    S.terms[b, 4] = 0.0
+    S.terms[b, FAILURE] = 0.0
     if S_DIVERGED <= s <= S_ENVELOPE:          # the failure endings (tables.Status)
-        floor = w[1] + 4.0 * w[2] + w[3]
-        S.terms[b, 4] = -w[4] * max(0, P.max_steps - k) * floor
-        S.reward[b] += S.terms[b, 4]
+        S.terms[b, FAILURE] = -P.weights[FAILURE] * max(0, P.max_steps - k) * P.failure_floor
+        S.reward[b] += S.terms[b, FAILURE]
     S.done[b] = s != S_RUNNING
 
 
 @njit(cache=True, inline="always")
-def _observe(P, S, b, x, e0, e1, e2, phi, theta):
-    """Row b's observation (``tables.OBS_TABLE`` order, then the elastic entries)."""
+def _observe(P, S, b, x, e, phi, theta):
+    """Row b's observation (``tables.OBS_TABLE`` order, then the elastic entries); ``e``
+    the tracking errors."""
     o = S.obs[b]
     div = P.obs_div
     act, limits = S.act, P.limits
-    o[0] = e0 / div[0]
-    o[1] = e1 / div[1]
-    o[2] = e2 / div[2]
+    o[0] = e[0] / div[0]
+    o[1] = e[1] / div[1]
+    o[2] = e[2] / div[2]
     o[3] = x[7] / div[3]
     o[4] = x[8] / div[4]
     o[5] = x[9] / div[5]
@@ -385,8 +382,8 @@ def measure(P, S, mask, accumulate, a):
         x = S.X[b]
         best = _loads(P, S, b, x)
         vair, h, phi, theta, psi = _flight(S, b, x)
-        e0, e1, e2 = _errors(S, b, vair, h, psi)
+        e = _errors(S, b, vair, h, psi)
         if accumulate:
-            _reward(P, S, b, a, e0, e1, e2, best)
+            _reward(P, S, b, a, e, best)
             _status(P, S, b, best, vair, h, phi, theta)
-        _observe(P, S, b, x, e0, e1, e2, phi, theta)
+        _observe(P, S, b, x, e, phi, theta)

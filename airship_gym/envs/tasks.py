@@ -7,9 +7,11 @@ Everything here is run configuration, not physics: the tasks share one environme
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 __all__ = ["CHANNELS", "TRACKED", "Task", "TASKS", "RewardTerm", "REWARD_TERMS",
-           "DEFAULT_REWARD_WEIGHTS", "TRACK_SCALES", "DOMAIN_RANDOMISATION"]
+           "failure_floor", "render_reward_kernel", "DEFAULT_REWARD_WEIGHTS", "TRACK_SCALES",
+           "DOMAIN_RANDOMISATION"]
 
 # actuator channels of the physics input (state.py): elevator, rudder, thrust (both
 # propulsors together), thrust-vector angle (both together)
@@ -20,33 +22,89 @@ TRACK_SCALES = {"airspeed": 1.0, "altitude": 5.0, "heading": 0.0872664626}  # m/
 
 @dataclass(frozen=True)
 class RewardTerm:
-    """One term of the per-step reward: its ``name`` (``info['reward_<name>']``, the key of
+    """One term of the reward: its ``name`` (``info['reward_<name>']``, the key of
     ``reward_weights``), default ``weight`` and ``formula`` for the docs (``{w}`` the weight,
-    ``{tracked}`` the task's tracked quantities, ``{floor}`` the worst flying-step reward)."""
+    ``{tracked}`` the task's tracked quantities, ``{floor}`` the worst flying-step reward).
+
+    A per-step term names its compiled formula ``fn`` in :mod:`airship_gym.envs.reward_formulas`
+    and its ``worst`` value per unit weight (the largest penalty it can give on a flying step,
+    for the failure term's floor). The one term without ``fn`` is the ending term (failure),
+    which ``kernels._status`` writes on a failure ending."""
 
     name: str
     weight: float
     formula: str
+    fn: str | None = None
+    worst: float = 0.0
 
 
-# The reward's terms, in the column order of the core's ``terms`` array (the order
-# kernels.measure writes them in; tests/envs/test_tables.py checks it). The formulas are
-# computed in kernels._reward and (failure) kernels._status.
+# The reward's terms, in the column order of the core's ``terms`` array and of ``info``.
+# Adding a per-step term: its formula in envs/reward_formulas.py, its row here, then
+# ``python -m airship_gym.generate --write`` (writes envs/reward_kernel.py, which the kernel
+# calls; tests/envs/test_rewards.py checks it is up to date and adds a dummy term).
 REWARD_TERMS = (
     # mean over tracked channels of exp(-(e / scale)^2), in [0, 1]
     RewardTerm("tracking", 1.0, "{w:g} * mean over ({tracked}) of exp(-(e / s)^2), "
-                                "s = 1 m/s, 5 m, 5 deg"),
-    RewardTerm("effort", 0.05, "-{w:g} * mean(a^2)"),                 # a the action in [-1, 1]
-    RewardTerm("rate", 0.05, "-{w:g} * mean((a - a_prev)^2)"),
-    RewardTerm("load", 1.0, "-{w:g} * (M_b / M_w)^2 at the most loaded hull station"),
+                                "s = 1 m/s, 5 m, 5 deg", fn="tracking", worst=0.0),
+    # a the action in [-1, 1]
+    RewardTerm("effort", 0.05, "-{w:g} * mean(a^2)", fn="effort", worst=1.0),
+    RewardTerm("rate", 0.05, "-{w:g} * mean((a - a_prev)^2)", fn="rate", worst=4.0),
+    RewardTerm("load", 1.0, "-{w:g} * (M_b / M_w)^2 at the most loaded hull station",
+               fn="load", worst=1.0),
     # on a failure ending (wrinkling, envelope, divergence): - weight x the steps left x the
-    # worst reward of a flying step (effort + 4 rate + load weights), so that ending an
-    # episode early never pays better than flying on (without it, a negative per-step
-    # reward - the static bending alone costs ~0.18 - taught PPO to crash the airship)
+    # worst reward of a flying step (sum of worst x weight of the terms above), so that
+    # ending an episode early never pays better than flying on (without it, a negative
+    # per-step reward - the static bending alone costs ~0.18 - taught PPO to crash the airship)
     RewardTerm("failure", 1.0, "-{w:g} * steps left * {floor:g} (the worst reward of a flying "
                                "step), only on a ``terminated``\n      step, so that ending an "
                                "episode early never pays better than flying on"),
 )
+
+
+def failure_floor(weights: dict[str, float], terms=REWARD_TERMS) -> float:
+    """The worst reward of a flying step (its magnitude): sum of worst x weight over the
+    per-step terms, in table order."""
+    return sum(t.worst * weights[t.name] for t in terms if t.fn is not None)
+
+
+REWARD_KERNEL = Path(__file__).with_name("reward_kernel.py")
+
+
+def render_reward_kernel(terms=REWARD_TERMS,
+                         formulas: str = "airship_gym.envs.reward_formulas") -> str:
+    """The source of :mod:`airship_gym.envs.reward_kernel` for the table ``terms``: one
+    line per per-step term, calling its formula from the module ``formulas``."""
+    step = [(i, t) for i, t in enumerate(terms) if t.fn is not None]
+    ending = [i for i, t in enumerate(terms) if t.fn is None]
+    if len(ending) != 1 or ending[0] != len(terms) - 1:
+        raise ValueError("REWARD_TERMS: exactly one ending term (no fn), and it comes last")
+    names = sorted({t.fn for _, t in step})
+    calls = [f"    terms[b, {i}] = {t.fn}(w[{i}], s)" for i, t in step]
+    total = " + ".join(f"terms[b, {i}]" for i, _ in step)
+    return f'''"""The per-step reward terms, in the order of ``tasks.REWARD_TERMS``.
+
+GENERATED by ``python -m airship_gym.generate --write`` from ``tasks.REWARD_TERMS``: do not
+edit by hand; ``tests/envs/test_rewards.py`` regenerates this file and compares.
+"""
+
+from __future__ import annotations
+
+from airship_gym._jit import njit
+from {formulas} import {", ".join(names)}
+
+N_TERMS = {len(terms)}
+FAILURE = {ending[0]}         # column of the ending term, written by kernels._status
+
+
+@njit(cache=True, inline="always")
+def step_terms(w, s, terms, b):
+    """Row b's per-step terms into terms[b] (weights ``w``, step inputs ``s``, a
+    ``reward_formulas.StepInputs``); returns their sum."""
+{chr(10).join(calls)}
+    return {total}
+'''
+
+
 DEFAULT_REWARD_WEIGHTS = {t.name: t.weight for t in REWARD_TERMS}
 
 

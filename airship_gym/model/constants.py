@@ -21,6 +21,7 @@ import numpy as np
 
 from airship_gym.model.added_mass import added_mass, fin_added_mass, spheroid_added_mass
 from airship_gym.model.geometry import Geometry, make_stations
+from airship_gym.model.layout import TERMS
 from airship_gym.model.packed import pack
 from airship_gym.model.structure import beam_modes, mass_cloud, modal_integrals
 from airship_gym.params.io import load_airship
@@ -29,8 +30,6 @@ from airship_gym.params.schema import Airship
 __all__ = ["ModelConstants", "build", "TERMS", "VARIANTS", "in_air_max_frequency"]
 
 VARIANTS = ("flexible", "rigid", "quasi_static")
-TERMS = ("gravity", "buoyancy", "thrust", "potential", "viscous", "fins", "hull_fins", "axial",
-         "controls", "gust")
 
 # Strip stations of the gust term from the nose to eps_V (forces/gust_strip.py): composite
 # Gauss-Legendre, GUST_ELEMENTS elements of GUST_GAUSS points, split at x_m (the kink of

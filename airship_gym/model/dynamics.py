@@ -53,6 +53,27 @@ from __future__ import annotations
 import numpy as np
 
 from airship_gym._jit import njit
+from airship_gym.model.accessors import (
+    H0,
+    J0,
+    J1,
+    M33,
+    S0,
+    C,
+    E,
+    G,
+    K,
+    P,
+    enabled,
+    mass,
+    n_f,
+    n_g,
+    n_modes,
+    n_v,
+    qs_maxiter,
+    qs_tol,
+    variant,
+)
 from airship_gym.model.forces.axial_drag import axial_drag
 from airship_gym.model.forces.controls import controls
 from airship_gym.model.forces.fins import fin_incidence_into, fins, hull_due_to_fins
@@ -62,27 +83,6 @@ from airship_gym.model.forces.hull_viscous import hull_viscous
 from airship_gym.model.forces.potential_flow import add_added_mass_matrix, potential_nonlinear
 from airship_gym.model.forces.thrust import thrust
 from airship_gym.model.kinematics import dcm_body_to_ned, dcm_into
-from airship_gym.model.packed import (
-    MASS,
-    N_F,
-    N_G,
-    N_MODES,
-    N_V,
-    O_C,
-    O_E,
-    O_ENABLED,
-    O_G,
-    O_H0,
-    O_J0,
-    O_J1,
-    O_K,
-    O_M33,
-    O_P,
-    O_S0,
-    QS_MAXITER,
-    QS_TOL,
-    VARIANT,
-)
 
 __all__ = ["derivatives", "derivatives_into", "work_size", "term_forces", "quasi_static_q",
            "system_mass_matrix", "inertia_parts", "solve_spd", "n_wind_points"]
@@ -101,7 +101,7 @@ def n_wind_points(c) -> int:
 @njit(cache=True, inline="always")
 def inertia_parts(q, c):
     """:func:`inertia_parts_into` into a new array."""
-    ip = np.empty(12 + 6 * int(c[N_MODES]))
+    ip = np.empty(12 + 6 * n_modes(c))
     inertia_parts_into(ip, q, c)
     return ip
 
@@ -112,32 +112,35 @@ def inertia_parts_into(ip, q, c):
     S = ip[0:3], J[a, b] = ip[3 + 3a + b], H[a, k] = ip[12 + 2N a + k].
     Constants: S0 (3,), J0 (3, 3), P, H0 (2N, 3), J1 (2N, 3, 3), C (2N, 2N, 3),
     E (2N, 2N, 3, 3), M33 (2N, 2N)."""
-    n2 = 2 * int(c[N_MODES])
-    oS, oJ0, oP, oH0 = int(c[O_S0]), int(c[O_J0]), int(c[O_P]), int(c[O_H0])
-    oJ1, oC, oE, oM = int(c[O_J1]), int(c[O_C]), int(c[O_E]), int(c[O_M33])
+    n2 = 2 * n_modes(c)
+    s0, j0, p, h0 = S0(c), J0(c), P(c), H0(c)
+    j1, cc, e, m33 = J1(c), C(c), E(c), M33(c)
     for a in range(3):
-        ip[a] = c[oS + a]
-    for a in range(9):
-        ip[3 + a] = c[oJ0 + a]
+        ip[a] = s0[a]
+    for a in range(3):
+        for b in range(3):
+            ip[3 + 3 * a + b] = j0[a, b]
     qMq = 0.0
     for i in range(n2):
         for k in range(n2):
-            qMq += q[i] * c[oM + n2 * i + k] * q[k]
+            qMq += q[i] * m33[i, k] * q[k]
     for k in range(n2):
         qk = q[k]
         for a in range(3):
-            ip[a] += qk * c[oP + 3 * k + a]
-            h = c[oH0 + 3 * k + a]
+            ip[a] += qk * p[k, a]
+            h = h0[k, a]
             for i in range(n2):
-                h += q[i] * c[oC + 3 * (n2 * i + k) + a]
+                h += q[i] * cc[i, k, a]
             ip[12 + n2 * a + k] = h
-        for ab in range(9):
-            ip[3 + ab] += qk * c[oJ1 + 9 * k + ab]
+        for a in range(3):
+            for b in range(3):
+                ip[3 + 3 * a + b] += qk * j1[k, a, b]
         for i in range(n2):
             f = q[i] * qk
             if f != 0.0:
-                for ab in range(9):
-                    ip[3 + ab] -= f * c[oE + 9 * (n2 * i + k) + ab]
+                for a in range(3):
+                    for b in range(3):
+                        ip[3 + 3 * a + b] -= f * e[i, k, a, b]
     for a in range(3):
         ip[3 + 4 * a] += qMq
 
@@ -145,9 +148,9 @@ def inertia_parts_into(ip, q, c):
 @njit(cache=True, inline="always")
 def _fill_mass_matrix(M, ip, c):
     """M = M_sys(q) (6+2N, 6+2N) of the module docstring, from ``ip`` of inertia_parts."""
-    n2 = 2 * int(c[N_MODES])
-    oP, oM = int(c[O_P]), int(c[O_M33])
-    m = c[MASS]
+    n2 = 2 * n_modes(c)
+    p, m33 = P(c), M33(c)
+    m = mass(c)
     M[:] = 0.0
     for a in range(3):
         M[a, a] = m
@@ -156,21 +159,21 @@ def _fill_mass_matrix(M, ip, c):
         for k in range(n2):
             M[3 + a, 6 + k] = ip[12 + n2 * a + k]
             M[6 + k, 3 + a] = ip[12 + n2 * a + k]
-            M[a, 6 + k] = c[oP + 3 * k + a]
-            M[6 + k, a] = c[oP + 3 * k + a]
+            M[a, 6 + k] = p[k, a]
+            M[6 + k, a] = p[k, a]
     S0, S1, S2 = ip[0], ip[1], ip[2]
     # -S~ in the (v0, omega) block, S~ in (omega, v0)
     M[0, 4], M[0, 5], M[1, 3], M[1, 5], M[2, 3], M[2, 4] = S2, -S1, -S2, S0, S1, -S0
     M[4, 0], M[5, 0], M[3, 1], M[5, 1], M[3, 2], M[4, 2] = S2, -S1, -S2, S0, S1, -S0
     for i in range(n2):
         for k in range(n2):
-            M[6 + i, 6 + k] = c[oM + n2 * i + k]
+            M[6 + i, 6 + k] = m33[i, k]
 
 
 @njit(cache=True)
 def system_mass_matrix(q, c):
     """M_sys(q), (6+2N, 6+2N) (module docstring)."""
-    n = 6 + 2 * int(c[N_MODES])
+    n = 6 + 2 * n_modes(c)
     M = np.empty((n, n))
     _fill_mass_matrix(M, inertia_parts(q, c), c)
     return M
@@ -180,21 +183,20 @@ def system_mass_matrix(q, c):
 def _inertial(out, row, v0, omega, q, qd, ip, c):
     """[F_I, M_I, Q_I] of the module docstring (inertial velocity v0, not air-relative) into
     out[row]; ``ip`` from inertia_parts(q). Scalar code for the 3-vectors."""
-    n2 = 2 * int(c[N_MODES])
-    oP, oJ1, oC, oE, oG, oM = (int(c[O_P]), int(c[O_J1]), int(c[O_C]), int(c[O_E]),
-                               int(c[O_G]), int(c[O_M33]))
+    n2 = 2 * n_modes(c)
+    p, j1, cc, e, gg, m33 = P(c), J1(c), C(c), E(c), G(c), M33(c)
     wx, wy, wz = omega[0], omega[1], omega[2]
     vx, vy, vz = v0[0], v0[1], v0[2]
     sdx = sdy = sdz = 0.0
     hqx = hqy = hqz = 0.0
     for i in range(n2):
-        sdx += qd[i] * c[oP + 3 * i]
-        sdy += qd[i] * c[oP + 3 * i + 1]
-        sdz += qd[i] * c[oP + 3 * i + 2]
+        sdx += qd[i] * p[i, 0]
+        sdy += qd[i] * p[i, 1]
+        sdz += qd[i] * p[i, 2]
         hqx += ip[12 + i] * qd[i]
         hqy += ip[12 + n2 + i] * qd[i]
         hqz += ip[12 + 2 * n2 + i] * qd[i]
-    m = c[MASS]
+    m = mass(c)
     Sx, Sy, Sz = ip[0], ip[1], ip[2]
     J00, J01, J02, J10, J11, J12, J20, J21, J22 = (ip[3], ip[4], ip[5], ip[6], ip[7], ip[8],
                                                    ip[9], ip[10], ip[11])
@@ -211,36 +213,32 @@ def _inertial(out, row, v0, omega, q, qd, ip, c):
     qMqd = 0.0
     for k in range(n2):
         for i in range(n2):
-            qMqd += q[i] * c[oM + n2 * i + k] * qd[k]
+            qMqd += q[i] * m33[i, k] * qd[k]
             f = qd[i] * qd[k]
-            oc = oC + 3 * (n2 * i + k)
-            cqx += f * c[oc]
-            cqy += f * c[oc + 1]
-            cqz += f * c[oc + 2]
+            cqx += f * cc[i, k, 0]
+            cqy += f * cc[i, k, 1]
+            cqz += f * cc[i, k, 2]
     # D_k = J1_k - sum_i q_i (E_ik + E_ki), so that dJ/dq_k = D_k + 2 (M33 q)_k 1 and
     # J_dot omega = sum_k qd_k D_k omega + 2 (q^T M33 qd) omega; one pass over E serves
     # both J_dot omega and the omega^T dJ/dq_k omega of Q_I
     jdx = jdy = jdz = 0.0
     ww = wx * wx + wy * wy + wz * wz
     for k in range(n2):
-        o1 = oJ1 + 9 * k
-        d00, d01, d02 = c[o1], c[o1 + 1], c[o1 + 2]
-        d10, d11, d12 = c[o1 + 3], c[o1 + 4], c[o1 + 5]
-        d20, d21, d22 = c[o1 + 6], c[o1 + 7], c[o1 + 8]
+        d00, d01, d02 = j1[k, 0, 0], j1[k, 0, 1], j1[k, 0, 2]
+        d10, d11, d12 = j1[k, 1, 0], j1[k, 1, 1], j1[k, 1, 2]
+        d20, d21, d22 = j1[k, 2, 0], j1[k, 2, 1], j1[k, 2, 2]
         for i in range(n2):
-            if c[oG + n2 * i + k] != 0.0 and q[i] != 0.0:
+            if gg[i, k] != 0.0 and q[i] != 0.0:
                 qi = q[i]
-                e1 = oE + 9 * (n2 * i + k)
-                e2 = oE + 9 * (n2 * k + i)
-                d00 -= qi * (c[e1] + c[e2])
-                d01 -= qi * (c[e1 + 1] + c[e2 + 1])
-                d02 -= qi * (c[e1 + 2] + c[e2 + 2])
-                d10 -= qi * (c[e1 + 3] + c[e2 + 3])
-                d11 -= qi * (c[e1 + 4] + c[e2 + 4])
-                d12 -= qi * (c[e1 + 5] + c[e2 + 5])
-                d20 -= qi * (c[e1 + 6] + c[e2 + 6])
-                d21 -= qi * (c[e1 + 7] + c[e2 + 7])
-                d22 -= qi * (c[e1 + 8] + c[e2 + 8])
+                d00 -= qi * (e[i, k, 0, 0] + e[k, i, 0, 0])
+                d01 -= qi * (e[i, k, 0, 1] + e[k, i, 0, 1])
+                d02 -= qi * (e[i, k, 0, 2] + e[k, i, 0, 2])
+                d10 -= qi * (e[i, k, 1, 0] + e[k, i, 1, 0])
+                d11 -= qi * (e[i, k, 1, 1] + e[k, i, 1, 1])
+                d12 -= qi * (e[i, k, 1, 2] + e[k, i, 1, 2])
+                d20 -= qi * (e[i, k, 2, 0] + e[k, i, 2, 0])
+                d21 -= qi * (e[i, k, 2, 1] + e[k, i, 2, 1])
+                d22 -= qi * (e[i, k, 2, 2] + e[k, i, 2, 2])
         dwx = d00 * wx + d01 * wy + d02 * wz
         dwy = d10 * wx + d11 * wy + d12 * wz
         dwz = d20 * wx + d21 * wy + d22 * wz
@@ -249,13 +247,12 @@ def _inertial(out, row, v0, omega, q, qd, ip, c):
         jdz += qd[k] * dwz
         Mq = 0.0
         for i in range(n2):
-            Mq += c[oM + n2 * k + i] * q[i]
+            Mq += m33[k, i] * q[i]
         wJw = 2.0 * Mq * ww + wx * dwx + wy * dwy + wz * dwz
         cq = 0.0
         for j in range(n2):
-            oc = oC + 3 * (n2 * k + j)
-            cq += qd[j] * (wx * c[oc] + wy * c[oc + 1] + wz * c[oc + 2])
-        p0, p1, p2 = c[oP + 3 * k], c[oP + 3 * k + 1], c[oP + 3 * k + 2]
+            cq += qd[j] * (wx * cc[k, j, 0] + wy * cc[k, j, 1] + wz * cc[k, j, 2])
+        p0, p1, p2 = p[k, 0], p[k, 1], p[k, 2]
         vwp = vx * (wy * p2 - wz * p1) + vy * (wz * p0 - wx * p2) + vz * (wx * p1 - wy * p0)
         out[row, 6 + k] += vwp + 0.5 * wJw + 2.0 * cq
     jdx += 2.0 * qMqd * wx
@@ -289,10 +286,10 @@ def _air_relative(vrel, v0, R, wind_e):
 @njit(cache=True, inline="always")
 def _gravity_buoyancy(out, gx, gy, gz, q, c):
     """Gravity and aerostatics (the enabled ones) into their rows of ``out``."""
-    oEn = int(c[O_ENABLED])
-    if c[oEn + T_GRAV] != 0.0:
+    on = enabled(c)
+    if on[T_GRAV] != 0.0:
         gravity(out, T_GRAV, gx, gy, gz, q, c)
-    if c[oEn + T_BUOY] != 0.0:
+    if on[T_BUOY] != 0.0:
         buoyancy(out, T_BUOY, gx, gy, gz, q, c)
 
 
@@ -302,33 +299,35 @@ def _aero_terms(out, vrel, omega, q, qd, c, fs, g):
     ``out``; fills ``fs`` (n_f, 5) with the fins' incidence state (fin_incidence_into);
     ``g`` (12,) is scratch space for the potential-flow term. (The gust strip load is added
     by the callers: its Q does not depend on q, so the quasi-static solve takes it once.)"""
-    oEn = int(c[O_ENABLED])
+    on = enabled(c)
     fin_incidence_into(fs, vrel, omega, q, qd, c)
-    if c[oEn + T_POT] != 0.0:
+    if on[T_POT] != 0.0:
         potential_nonlinear(out, T_POT, vrel, omega, q, qd, c, g)
-    if c[oEn + T_VISC] != 0.0:
-        hull_viscous(out, T_VISC, vrel, omega, q, qd, c, c[oEn + T_GUST] != 0.0)
-    if c[oEn + T_FINS] != 0.0:
+    if on[T_VISC] != 0.0:
+        hull_viscous(out, T_VISC, vrel, omega, q, qd, c, on[T_GUST] != 0.0)
+    if on[T_FINS] != 0.0:
         fins(out, T_FINS, fs, q, c)
-    if c[oEn + T_HF] != 0.0:
+    if on[T_HF] != 0.0:
         hull_due_to_fins(out, T_HF, fs, q, c)
-    if c[oEn + T_AXIAL] != 0.0:
+    if on[T_AXIAL] != 0.0:
         axial_drag(out, T_AXIAL, vrel, fs, q, c)
 
 
 @njit(cache=True, inline="always")
-def _static_residual(r, rows, q, Qfix, vrel, omega, zero, c, fs, g):
+def _static_residual(r, q, Qfix, vrel, omega, c, scratch):
     """r = K q - Q_fix - Q_aero(q) of Eq. (34) (qd = 0), into r (2N,); Q_fix holds the
-    q-independent parts (gravity, buoyancy, the gust strip load)."""
-    n2 = 2 * int(c[N_MODES])
-    oK = int(c[O_K])
+    q-independent parts (gravity, buoyancy, the gust strip load). ``scratch``: the work
+    arrays (rows (N_ROWS, 6+2N), zero (2N,) = qd, fs (n_f, 5), g (12,))."""
+    rows, zero, fs, g = scratch
+    n2 = 2 * n_modes(c)
+    k_ = K(c)
     rows[:] = 0.0
     _aero_terms(rows, vrel, omega, q, zero, c, fs, g)
     for i in range(n2):
         s = -Qfix[i] - rows[T_POT, 6 + i] - rows[T_VISC, 6 + i] - rows[T_FINS, 6 + i] \
             - rows[T_HF, 6 + i]
         for k in range(n2):
-            s += c[oK + n2 * i + k] * q[k]
+            s += k_[i, k] * q[k]
         r[i] = s
 
 
@@ -345,29 +344,30 @@ def quasi_static_q(vrel, omega, gx, gy, gz, c):
     Skyship-500). Returns (q_s, converged); no static solution exists beyond a static
     divergence, and then the caller gets NaN derivatives.
     """
-    n2 = 2 * int(c[N_MODES])
+    n2 = 2 * n_modes(c)
     n = 6 + n2
     zero = np.zeros(n2)
     q = np.zeros(n2)
     rows = np.zeros((N_ROWS, n))
     _gravity_buoyancy(rows, gx, gy, gz, zero, c)
-    if c[int(c[O_ENABLED]) + T_GUST] != 0.0:
+    if enabled(c)[T_GUST] != 0.0:
         gust_strip(rows, T_GUST, vrel, zero, c)       # its Q does not depend on q
     Qfix = rows[T_GRAV, 6:] + rows[T_BUOY, 6:] + rows[T_GUST, 6:]
     r = np.empty(n2)
     r2 = np.empty(n2)
     J = np.empty((n2, n2))
     qp = np.empty(n2)
-    fs = np.empty((int(c[N_F]), 5))
+    fs = np.empty((n_f(c), 5))
     g = np.empty(12)
-    tol = c[QS_TOL]
-    for _ in range(int(c[QS_MAXITER])):
-        _static_residual(r, rows, q, Qfix, vrel, omega, zero, c, fs, g)
+    tol = qs_tol(c)
+    scratch = (rows, zero, fs, g)
+    for _ in range(qs_maxiter(c)):
+        _static_residual(r, q, Qfix, vrel, omega, c, scratch)
         for k in range(n2):
             h = 1e-6 * (1.0 + abs(q[k]))
             qp[:] = q
             qp[k] += h
-            _static_residual(r2, rows, qp, Qfix, vrel, omega, zero, c, fs, g)
+            _static_residual(r2, qp, Qfix, vrel, omega, c, scratch)
             for i in range(n2):
                 J[i, k] = (r2[i] - r[i]) / h
         try:
@@ -381,20 +381,22 @@ def quasi_static_q(vrel, omega, gx, gy, gz, c):
 
 
 @njit(cache=True, inline="always")
-def _fill_rows(out, x, u, wind_e, R, c, vrel, fs, g, ip, zq):
+def _fill_rows(out, x, u, wind_e, R, c, work):
     """Every term's [F, M, Q] at state x into the rows of ``out`` (N_ROWS, 6+2N), zeroed by the
-    caller. Work arrays, filled here: vrel (n_wind, 3), fs (n_f, 5), g (12,), ip
-    (inertia_parts(q)) and zq (2N,), the zero elastic state of the rigid variants. Returns
+    caller; R the body-to-NED rotation of x. ``work``: the work arrays, filled here: vrel
+    (n_wind, 3), fs (n_f, 5), g (12,), ip (inertia_parts(q)) and zq (2N,), the zero elastic
+    state of the rigid variants. Returns
     (q_aero, ok, q): the elastic coordinates the aerodynamic terms used (q itself, zeros for
     rigid, q_s for quasi_static), whether q_s converged, and the q the inertia and elastic
     terms used."""
-    n2 = 2 * int(c[N_MODES])
-    variant = int(c[VARIANT])
-    oEn = int(c[O_ENABLED])
+    vrel, fs, g, ip, zq = work
+    n2 = 2 * n_modes(c)
+    var = variant(c)
+    on = enabled(c)
     gx, gy, gz = R[2, 0], R[2, 1], R[2, 2]              # R^T [0, 0, 1]
     v0 = x[7:10]
     omega = x[10:13]
-    if variant == 0:
+    if var == 0:
         q = x[13:13 + n2]
         qd = x[13 + n2:13 + 2 * n2]
     else:
@@ -404,16 +406,16 @@ def _fill_rows(out, x, u, wind_e, R, c, vrel, fs, g, ip, zq):
     _air_relative(vrel, v0, R, wind_e)
     ok = True
     q_aero = q
-    if variant == 2:
+    if var == 2:
         q_aero, ok = quasi_static_q(vrel, omega, gx, gy, gz, c)
     _gravity_buoyancy(out, gx, gy, gz, q, c)
-    if c[oEn + T_THRUST] != 0.0:
+    if on[T_THRUST] != 0.0:
         thrust(out, T_THRUST, u, q, c)
     _aero_terms(out, vrel, omega, q_aero, qd, c, fs, g)
-    if c[oEn + T_GUST] != 0.0:
+    if on[T_GUST] != 0.0:
         gust_strip(out, T_GUST, vrel, q_aero, c)
-    if c[oEn + T_CTRL] != 0.0:
-        if variant == 2:
+    if on[T_CTRL] != 0.0:
+        if var == 2:
             # q0 at each fin from its local velocity (Eq. 11) with the rigid-body q = 0
             fin_incidence_into(fs, vrel, omega, q, qd, c)
         controls(out, T_CTRL, u, fs, q, c)
@@ -425,10 +427,10 @@ def _fill_rows(out, x, u, wind_e, R, c, vrel, fs, g, ip, zq):
 @njit(cache=True)
 def work_size(c):
     """Length of the work array of :func:`derivatives_into` (its layout is in that function)."""
-    n2 = 2 * int(c[N_MODES])
+    n2 = 2 * n_modes(c)
     n = 6 + n2
-    nw = 1 + int(c[N_V]) + int(c[N_F]) + int(c[N_G])
-    return 9 + N_ROWS * n + n + n * n + 3 * nw + 5 * int(c[N_F]) + 12 + (12 + 3 * n2) + n2
+    nw = 1 + n_v(c) + n_f(c) + n_g(c)
+    return 9 + N_ROWS * n + n + n * n + 3 * nw + 5 * n_f(c) + 12 + (12 + 3 * n2) + n2
 
 
 @njit(cache=True)
@@ -436,12 +438,12 @@ def term_forces(x, u, wind_e, c):
     """Every term's [F, M, Q] at state x, (11, 6+2N): rows in the order of constants.TERMS,
     then the inertial term. Also returns the elastic coordinates the aerodynamic terms used
     (q itself, zeros for rigid, q_s for quasi_static) and whether q_s converged."""
-    n2 = 2 * int(c[N_MODES])
+    n2 = 2 * n_modes(c)
     out = np.zeros((N_ROWS, 6 + n2))
     vrel = np.empty((wind_e.shape[0], 3))
-    fs = np.empty((int(c[N_F]), 5))
-    q_aero, ok, _ = _fill_rows(out, x, u, wind_e, dcm_body_to_ned(x[3:7]), c, vrel, fs,
-                               np.empty(12), np.empty(12 + 3 * n2), np.empty(n2))
+    fs = np.empty((n_f(c), 5))
+    work = (vrel, fs, np.empty(12), np.empty(12 + 3 * n2), np.empty(n2))
+    q_aero, ok, _ = _fill_rows(out, x, u, wind_e, dcm_body_to_ned(x[3:7]), c, work)
     return out, q_aero.copy(), ok
 
 
@@ -491,10 +493,10 @@ def derivatives_into(xd, x, u, gen, wind_e, c, wk):
     """:func:`derivatives` into ``xd``, with every temporary carved from the work array ``wk``
     (length :func:`work_size`), so that an evaluation allocates nothing (measured: the nine
     small allocations it replaces cost ~0.5 us of a ~7 us evaluation)."""
-    n2 = 2 * int(c[N_MODES])
+    n2 = 2 * n_modes(c)
     n = 6 + n2
     nw = wind_e.shape[0]
-    nf = int(c[N_F])
+    nf = n_f(c)
     o = 0
     R = wk[o:o + 9].reshape((3, 3))
     o += 9
@@ -515,13 +517,13 @@ def derivatives_into(xd, x, u, gen, wind_e, c, wk):
     zq = wk[o:o + n2]
     dcm_into(R, x[3:7])
     rows[:] = 0.0
-    q_aero, ok, q = _fill_rows(rows, x, u, wind_e, R, c, vrel, fs, g, ip, zq)
+    q_aero, ok, q = _fill_rows(rows, x, u, wind_e, R, c, (vrel, fs, g, ip, zq))
     xd[:] = 0.0
     if not ok:
         xd[:] = np.nan
         return
-    variant = int(c[VARIANT])
-    oK = int(c[O_K])
+    var = variant(c)
+    k_ = K(c)
     for k in range(n):
         s = gen[k]
         for t in range(N_ROWS):
@@ -539,13 +541,13 @@ def derivatives_into(xd, x, u, gen, wind_e, c, wk):
     xd[6] = 0.5 * (q0 * r + q1 * qq - q2 * p)
     ### Dynamics
     _fill_mass_matrix(M, ip, c)
-    if c[int(c[O_ENABLED]) + T_POT] != 0.0:
+    if enabled(c)[T_POT] != 0.0:
         add_added_mass_matrix(M, q_aero, c)
-    if variant == 0:
+    if var == 0:
         for i in range(n2):
             s = 0.0
             for k in range(n2):
-                s += c[oK + n2 * i + k] * q[k]
+                s += k_[i, k] * q[k]
             rhs[6 + i] -= s
         solve_spd(M, rhs, n)
         xd[7:13] = rhs[0:6]

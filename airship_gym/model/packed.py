@@ -7,34 +7,28 @@ update in numba's runtime. With the constants as a NamedTuple of ~50 arrays this
 evaluation, about half of the run time; numba's dispatcher also types and unboxes every
 member on each call from Python. One buffer costs one update per binding and one unboxing.
 
-Layout: slots ``0 .. len(SCALARS)-1`` hold the scalars (integers stored as floats), the next
-``len(ARRAYS)`` slots the offset of each array, then the arrays themselves, C-ordered. Compiled
-code reads a scalar as ``c[RHO]`` and an array element as ``c[int(c[O_P]) + 3 * k + a]``; the
-shapes are in :class:`constants.ModelConstants` and the docstrings of each term.
+Layout: declared once, in :mod:`layout` (name, shape, unit, equation per row). Slots
+``0 .. len(SCALARS)-1`` hold the scalars (integers stored as floats), the next ``len(ARRAYS)``
+slots the offset of each array, then the arrays themselves, C-ordered. Compiled code reads them
+through the generated accessors of :mod:`accessors`: ``rho(c)``, ``M_qq(c)[i, k]``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SCALARS", "ARRAYS", "pack", "viscous_table", "gust_table"]
+from airship_gym.model import layout
 
-SCALARS = ("variant", "N", "n_v", "n_f", "n_t", "rho", "g", "m", "V", "k21", "etaCDC",
-           "fin_lift", "fin_x1", "fin_s1", "lift_ratio", "fin_area", "CDF0", "hf0", "hf1",
-           "axial_H", "dCL_ddelta", "dCD_flap", "qs_tol", "qs_maxiter", "n_g")
-ARRAYS = ("enabled", "S0", "J0", "P", "J1", "E", "H0", "C", "G", "M33", "K", "M_rr", "M_rq",
-          "M_qq", "M_rs", "M_qs", "M_ss", "I_AS", "vtab", "nF", "rc4", "psic4", "dpsic4", "I_F",
-          "I_HF", "mix", "rd", "psid", "rT", "psiT", "gtab")
+__all__ = ["SCALARS", "ARRAYS", "N_HEADER", "pack", "viscous_table", "gust_table"]
 
-# Slot numbers, one module constant per name (numba freezes them into the compiled code).
-# tests/model/test_dynamics.py checks that they match SCALARS and ARRAYS.
-(VARIANT, N_MODES, N_V, N_F, N_T, RHO, GRAV, MASS, VOL, K21, ETACDC, FIN_LIFT, FIN_X1, FIN_S1,
- LIFT_RATIO, FIN_AREA, CDF0, HF0, HF1, AXIAL_H, DCL_DDELTA, DCD_FLAP, QS_TOL,
- QS_MAXITER, N_G) = range(25)
-(O_ENABLED, O_S0, O_J0, O_P, O_J1, O_E, O_H0, O_C, O_G, O_M33, O_K, O_M_RR, O_M_RQ, O_M_QQ,
- O_M_RS, O_M_QS, O_M_SS, O_I_AS, O_VTAB, O_NF, O_RC4, O_PSIC4, O_DPSIC4, O_I_F, O_I_HF, O_MIX,
- O_RD, O_PSID, O_RT, O_PSIT, O_GTAB) = range(25, 25 + 31)
+# the buffer's order: names of layout.SCALARS, then of layout.ARRAYS
+SCALARS = tuple(s.name for s in layout.SCALARS)
+ARRAYS = tuple(a.name for a in layout.ARRAYS)
 N_HEADER = len(SCALARS) + len(ARRAYS)
+
+# columns of the station tables (viscous_table, gust_table)
+VT_X, VT_POT, VT_VISC, VT_PSI = 0, 1, 2, 3      # dpsi_i/dx from column VT_PSI + N
+GT_X, GT_POT, GT_PSI = 0, 1, 2
 
 
 def viscous_table(f: dict) -> np.ndarray:
@@ -73,6 +67,13 @@ def pack(fields: dict) -> np.ndarray:
     f.setdefault("n_g", np.shape(f["xg"])[0])
     f.setdefault("vtab", viscous_table(f))
     f.setdefault("gtab", gust_table(f))
+    dims = {"N": int(f["N"]), "n_v": int(f["n_v"]), "n_f": int(f["n_f"]),
+            "n_t": int(f["n_t"]), "n_g": int(f["n_g"]), "n_terms": len(layout.TERMS)}
+    for row in layout.ARRAYS:
+        want, got = layout.shape_of(row, dims), np.shape(f[row.name])
+        if got != want:
+            raise ValueError(f"model constant {row.name} has shape {got}, the layout "
+                             f"(model/layout.py) says {want} for {dims}")
     arrays = [np.ascontiguousarray(f[a], dtype=float).ravel() for a in ARRAYS]
     header = np.empty(N_HEADER)
     header[:len(SCALARS)] = [float(f[s]) for s in SCALARS]

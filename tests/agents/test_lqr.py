@@ -49,9 +49,9 @@ def test_kalman_filter_tracks_the_elastic_state():
         pd = pol.d["longitudinal"]
         # filtered estimate at this step: correct the prediction with the new measurement
         j = [pd.names.index(n) for n in ("q3", "q4")]
-        q_true = core.X[0, 13 + 2:13 + 4] - pd.x0[j]
+        q_true = core.elastic_q(0)[2:4] - pd.x0[j]
         xh = pol.xhat["longitudinal"]
-        z = pol._measured(obs, pd, "longitudinal")
+        z = pol.measured(obs, pd, "longitudinal")
         non_el = [k for k, n in enumerate(pd.names) if not (n[0] == "q" and n[1:2].isdigit())]
         y = np.concatenate([z[non_el], obs[15:19] - pd.y0])
         est = (xh + pd.L @ (y - pd.Cm @ xh))[j]

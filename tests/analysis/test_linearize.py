@@ -6,20 +6,19 @@ import pytest
 
 from airship_gym.analysis.linearize import jacobians, linearize
 from airship_gym.analysis.trim import trim_generalised
-from airship_gym.model.constants import build
 from airship_gym.model.dynamics import system_mass_matrix
 from airship_gym.model.forces.potential_flow import added_mass_matrix
 from airship_gym.sim import Simulator
 
 
 @pytest.fixture(scope="module")
-def flex_sim():
-    return Simulator(build("skyship500", "flexible"))
+def flex_sim(sky_flex):
+    return Simulator(sky_flex)
 
 
 @pytest.fixture(scope="module")
-def rigid_sim():
-    return Simulator(build("skyship500", "rigid"))
+def rigid_sim(sky_rigid):
+    return Simulator(sky_rigid)
 
 
 def test_jacobians_of_a_linear_system_are_exact():

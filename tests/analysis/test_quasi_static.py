@@ -17,8 +17,8 @@ from airship_gym.analysis.quasi_static import (
 )
 from airship_gym.analysis.stability import stability_sweep
 from airship_gym.analysis.trim import trim_generalised
-from airship_gym.model.constants import build
-from airship_gym.model.dynamics import term_forces
+from airship_gym.model.accessors import VARIANT
+from airship_gym.model.dynamics import n_wind_points, term_forces
 from airship_gym.sim import Simulator
 
 # rows of term_forces
@@ -26,8 +26,8 @@ T_GRAV, T_BUOY, T_THRUST, T_POT, T_VISC, T_FINS, T_HF = range(7)
 
 
 @pytest.fixture(scope="module")
-def qs_sim():
-    return Simulator(build("skyship500", "quasi_static"))
+def qs_sim(built):
+    return Simulator(built(variant="quasi_static"))
 
 
 def _steps(tr):
@@ -60,7 +60,7 @@ def test_every_reading_matches_central_differences_of_its_newton_solved_model(qs
     np.testing.assert_allclose(B1, B2, rtol=0, atol=1e-8 * np.abs(B2).max())
 
 
-def test_q_s_is_the_flexible_models_static_equilibrium_at_the_trim(qs_sim):
+def test_q_s_is_the_flexible_models_static_equilibrium_at_the_trim(qs_sim, sky_flex):
     tr = trim_generalised(qs_sim, 80.0)
     q_s = static_deformation_qs(qs_sim, tr)                  # compiled Newton (Eq. 34)
     pt = QuasiStaticPoint(qs_sim, tr, QSReading())
@@ -70,11 +70,12 @@ def test_q_s_is_the_flexible_models_static_equilibrium_at_the_trim(qs_sim):
     assert np.abs(q_s).max() > 0.1
     # the flexible model at q = q_s, qd = 0, zero rates and inputs: K q = sum of every
     # generalised force (no generalised trim input)
-    flex = build("skyship500", "flexible")
+    flex = sky_flex
     x = tr.x.copy()
-    x[13:17] = q_s
-    x[17:21] = 0.0
-    rows = term_forces(x, tr.u, qs_sim._zero_wind, flex.pk)[0]
+    x[qs_sim.layout.q] = q_s
+    x[qs_sim.layout.qd] = 0.0
+    calm = np.zeros((n_wind_points(flex), 3))
+    rows = term_forces(x, tr.u, calm, flex.pk)[0]
     resid = flex.K @ q_s - rows.sum(axis=0)[6:]
     assert np.abs(resid).max() < 1e-9 * np.abs(flex.K @ q_s).max()
 
@@ -85,8 +86,8 @@ def test_eq34_as_printed_is_a_direct_linear_solve(qs_sim):
     q_lin = static_deformation_qs(qs_sim, tr, "eq34_linear")
     # K q = u0^2 M_ss q + u0 M_sr v + Q_V + Q_F + Q_H(F) + Q_G + Q_AS, all but M_ss q at q = 0
     pk = c.pk.copy()
-    pk[0] = 1.0                       # the rigid variant: every term at q = 0
-    rows0 = term_forces(tr.x, tr.u, qs_sim._zero_wind, pk)[0]
+    pk[VARIANT] = 1.0                 # the rigid variant: every term at q = 0
+    rows0 = term_forces(tr.x, tr.u, np.zeros((n_wind_points(c), 3)), pk)[0]
     Q = rows0[[T_GRAV, T_BUOY, T_POT, T_VISC, T_FINS, T_HF], 6:].sum(axis=0)
     u0 = tr.x[7]
     np.testing.assert_allclose(q_lin, np.linalg.solve(c.K - u0 ** 2 * c.M_ss, Q), rtol=0,
@@ -117,7 +118,7 @@ def test_readings_differ_where_they_should(qs_sim):
         assert np.abs(lin[n][0] - A).max() > 1e3 * tol, n
 
 
-def test_option_errors(qs_sim):
+def test_option_errors(qs_sim, sky_flex):
     tr = trim_generalised(qs_sim, 30.0)
     with pytest.raises(ValueError, match="default"):
         linearize(qs_sim, tr, qs_method="newton", qs_reading="eq34_linear")
@@ -125,7 +126,7 @@ def test_option_errors(qs_sim):
         linearize(qs_sim, tr, qs_reading="nonsense")
     with pytest.raises(ValueError, match="qs_method"):
         linearize(qs_sim, tr, qs_method="schur")
-    flex = Simulator(build("skyship500", "flexible"))
+    flex = Simulator(sky_flex)
     with pytest.raises(ValueError, match="quasi_static variant only"):
         linearize(flex, trim_generalised(flex, 30.0), qs_reading="eq34_linear")
 
@@ -157,8 +158,8 @@ def test_stability_cli_takes_a_reading(capsys):
     assert "quasi_static variant" in capsys.readouterr().err
 
 
-def test_condensed_flexible_model_is_the_schur_complement(qs_sim):
-    flex = Simulator(build("skyship500", "flexible"))
+def test_condensed_flexible_model_is_the_schur_complement(qs_sim, sky_flex):
+    flex = Simulator(sky_flex)
     lf = linearize(flex, trim_generalised(flex, 80.0))
     A_c, B_c, C_c, D_c, states, outputs = condense(lf)
     assert states == ["phi", "theta", "u", "v", "w", "p", "q", "r"]

@@ -123,11 +123,9 @@ def test_report_writes_the_paper_comparison(tmp_path):
     assert (tmp_path / "stability_quasi_static_lateral.png").exists()
 
 
-def test_sweep_with_ready_constants_equals_the_built_model():
-    from airship_gym.model.constants import build
-
+def test_sweep_with_ready_constants_equals_the_built_model(sky_rigid):
     a = stability_sweep("rigid", [10.0, 20.0])
-    b = stability_sweep(constants=build("skyship500", "rigid"), speeds=[10.0, 20.0])
+    b = stability_sweep(constants=sky_rigid, speeds=[10.0, 20.0])
     assert b.variant == "rigid"
     for ta, tb in zip(a.tracks, b.tracks, strict=True):
         assert (ta.plane, ta.label) == (tb.plane, tb.label)

@@ -168,10 +168,10 @@ def test_episode_metrics_of_a_first_order_response():
     assert m["settling_time_airspeed"] == pytest.approx(tau * math.log(4.0 / 1.0), abs=core.T)
 
 
-def test_domain_randomisation_scalings_are_exact():
+def test_domain_randomisation_scalings_are_exact(sky_flex):
     """ET x f scales K exactly (EI = pi R^3 ET; the mode shapes do not change): equal to a
     model rebuilt with the scaled ET. Every randomised episode gets its own factors."""
-    c = build("skyship500", "flexible")
+    c = sky_flex
     c2 = build("skyship500", "flexible", envelope_ET=1.2 * 433440.0)
     r = randomised_constants(c, 1.2, 1.0, 1.0)
     # off-diagonal K entries are round-off of the modal orthogonality, ~3e-9 of the diagonal

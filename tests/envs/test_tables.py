@@ -77,7 +77,7 @@ def test_codes():
     assert sorted(FAILURES) == [Status.DIVERGED, Status.WRINKLING, Status.ENVELOPE]
     assert [Variant.of(n) for n in ("flexible", "rigid", "quasi_static")] == [0, 1, 2]
     for v in ("flexible", "rigid", "quasi_static"):
-        assert AirshipCore(1, "speed", variant=v)._variant_id == Variant.of(v)
+        assert AirshipCore(1, "speed", variant=v).params.variant == Variant.of(v)
 
 
 def test_docstring_ranges_come_from_the_shipped_file():

@@ -18,13 +18,13 @@ ALL_OFF = {t: False for t in TERMS}
 
 
 @pytest.fixture(scope="module")
-def flex():
-    return build("skyship500", "flexible")
+def flex(sky_flex):
+    return sky_flex
 
 
 @pytest.fixture(scope="module")
-def rigid():
-    return build("skyship500", "rigid")
+def rigid(sky_rigid):
+    return sky_rigid
 
 
 def test_rest_with_aerodynamics_off(flex):
@@ -193,25 +193,26 @@ def test_term_rows_follow_TERMS():
 
 
 def test_packed_buffer_layout(flex):
-    """The compiled code's slot constants (packed.py) point at the right numbers in c.pk."""
-    from airship_gym.model import packed
+    """The generated slot constants (model/accessors.py) point at the right numbers in c.pk,
+    in the order of the layout table, and every array has its row's shape."""
+    from airship_gym.model import accessors, layout, packed
 
-    special = {"N": "N_MODES", "g": "GRAV", "m": "MASS", "V": "VOL"}
-    for i, name in enumerate(packed.SCALARS):
-        assert getattr(packed, special.get(name, name.upper())) == i, name
-    n_s = len(packed.SCALARS)
     fields = flex._asdict() | {"n_v": flex.xv.shape[0], "n_f": flex.nF.shape[0],
                                "n_t": flex.rT.shape[0], "n_g": flex.xg.shape[0]}
     fields["vtab"] = packed.viscous_table(fields)
     fields["gtab"] = packed.gust_table(fields)
-    for name in packed.SCALARS:
-        assert flex.pk[getattr(packed, special.get(name, name.upper()))] == float(fields[name])
-    for j, name in enumerate(packed.ARRAYS):
-        slot = getattr(packed, "O_" + name.upper())
-        assert slot == n_s + j, name
-        arr = np.asarray(fields[name], dtype=float).ravel()
+    dims = {k: int(fields[k]) for k in ("N", "n_v", "n_f", "n_t", "n_g")} | {"n_terms": 10}
+    for i, row in enumerate(layout.SCALARS):
+        assert getattr(accessors, row.slot) == i, row.name
+        assert flex.pk[i] == float(fields[row.name]), row.name
+    n_s = len(layout.SCALARS)
+    for j, row in enumerate(layout.ARRAYS):
+        slot = getattr(accessors, row.slot)
+        assert slot == n_s + j, row.name
+        assert np.shape(fields[row.name]) == layout.shape_of(row, dims), row.name
+        arr = np.asarray(fields[row.name], dtype=float).ravel()
         off = int(flex.pk[slot])
-        np.testing.assert_array_equal(flex.pk[off:off + arr.size], arr, err_msg=name)
+        np.testing.assert_array_equal(flex.pk[off:off + arr.size], arr, err_msg=row.name)
     assert off + arr.size == flex.pk.size
 
 

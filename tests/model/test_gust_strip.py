@@ -17,11 +17,11 @@ X_NOSE = Geometry(load_airship("skyship500")).eps_cv     # body x of the nose [m
 
 
 @pytest.fixture(scope="module")
-def models():
+def models(built):
     out = {}
     for v in ("flexible", "rigid", "quasi_static"):
-        out[v] = build("skyship500", v)
-        out[v + "_off"] = build("skyship500", v, terms={"gust": False})
+        out[v] = built(variant=v)
+        out[v + "_off"] = built(variant=v, terms={"gust": False})
     return out
 
 

@@ -19,6 +19,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 
 import _safety  # noqa: E402
 import train  # noqa: E402
+from _inprocess import run_script  # noqa: E402
 from _safety import (  # noqa: E402
     ConfigError,
     UntrustedFileError,
@@ -314,13 +315,14 @@ def test_evaluate_refuses_a_model_outside_run_folders(run, tmp_path):
 
 
 def test_evaluate_loads_it_with_trust_files(run, tmp_path):
+    """In process (the refusal above is the command line's own test, in a fresh process)."""
     loose = tmp_path / "copied"
     loose.mkdir()
     for f in ("model.zip", "vecnormalize.pkl"):
         shutil.copy(run / f, loose / f)
-    r = _evaluate("--policy", loose / "model.zip", "--trust_files", cwd=tmp_path)
-    assert r.returncode == 0, r.stderr[-3000:]
-    out = json.loads(r.stdout)
+    stdout, _ = run_script("evaluate", "--env", "FlexAirshipSpeed-v0", "--episodes", "1",
+                           "--json", "--policy", loose / "model.zip", "--trust_files")
+    out = json.loads(stdout)
     assert out["policy"] == "copied" and out["episodes"] == 1 and np.isfinite(out["mean_return"])
 
 

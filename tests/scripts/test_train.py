@@ -46,31 +46,31 @@ def test_ppo_trains_resumes_and_evaluates(tmp_path):
 
 def test_sac_trains_and_resumes_an_interrupted_run(tmp_path):
     sac = ("--algo", "sac", "--env", "FlexAirshipSpeed-v0", "--n_envs", "2", "--set",
-           "learning_starts=200,buffer_size=5000,env_kwargs=dict(episode_seconds=20.0)",
-           "--eval_freq", "500", "--eval_episodes", "1", "--checkpoint_freq", "500")
-    run = _train(*sac, "--timesteps", "1000", "--out", str(tmp_path / "sac"))
+           "learning_starts=100,buffer_size=5000,env_kwargs=dict(episode_seconds=20.0)",
+           "--eval_freq", "200", "--eval_episodes", "1", "--checkpoint_freq", "200")
+    run = _train(*sac, "--timesteps", "400", "--out", str(tmp_path / "sac"))
     cfg = json.loads((run / "config.json").read_text())
-    assert cfg["hyperparameters"]["learning_starts"] == 200
-    # env_kwargs reach the envs: 20 s episodes (200 steps) in the evaluation after 500 steps
-    assert json.loads((run / "meta.json").read_text())["timesteps"] >= 1000
+    assert cfg["hyperparameters"]["learning_starts"] == 100
+    # env_kwargs reach the envs: 20 s episodes (200 steps) in the evaluation after 200 steps
+    assert json.loads((run / "meta.json").read_text())["timesteps"] >= 400
     ev = np.load(run / "eval" / "evaluations.npz")
     assert ev["ep_lengths"].size >= 1 and ev["ep_lengths"].max() == 200
     assert (run / "model.zip").exists()
     # only the latest replay buffer is kept beside the checkpoints
     ck = run / "checkpoints"
-    assert [p.name for p in ck.glob("*replay_buffer*")] == ["model_replay_buffer_1000_steps.pkl"]
-    # an interrupted run: no final model or statistics; resume from the checkpoint at 1000
+    assert [p.name for p in ck.glob("*replay_buffer*")] == ["model_replay_buffer_400_steps.pkl"]
+    # an interrupted run: no final model or statistics; resume from the checkpoint at 400
     (run / "model.zip").unlink()
     (run / "vecnormalize.pkl").unlink()
-    _train(*sac, "--timesteps", "1500", "--resume", str(run))
-    with open(ck / "model_replay_buffer_1500_steps.pkl", "rb") as fh:
+    _train(*sac, "--timesteps", "600", "--resume", str(run))
+    with open(ck / "model_replay_buffer_600_steps.pkl", "rb") as fh:
         buf = pickle.load(fh)
     # the resumed learner kept the earlier transitions. SB3 runs the callbacks of a step
     # before storing its transitions, so a checkpoint at N steps holds N - n_envs, and the
-    # step at 1000 is in neither segment: 1500 - 2 x 2 (a fresh buffer would hold 498)
-    assert buf.size() * buf.n_envs == 1500 - 2 * buf.n_envs
-    with open(ck / "model_vecnormalize_1000_steps.pkl", "rb") as fh:
+    # step at 400 is in neither segment: 600 - 2 x 2 (a fresh buffer would hold 198)
+    assert buf.size() * buf.n_envs == 600 - 2 * buf.n_envs
+    with open(ck / "model_vecnormalize_400_steps.pkl", "rb") as fh:
         before = pickle.load(fh).obs_rms.count
     with open(run / "vecnormalize.pkl", "rb") as fh:
         after = pickle.load(fh).obs_rms.count
-    assert after >= before + 500      # continued from the checkpoint's statistics
+    assert after >= before + 200      # continued from the checkpoint's statistics

@@ -5,25 +5,25 @@ from __future__ import annotations
 import numpy as np
 
 from airship_gym._jit import njit
-from airship_gym.model.kinematics import add_wrench
-from airship_gym.model.packed import (
-    FIN_LIFT,
-    FIN_S1,
-    FIN_X1,
-    HF0,
-    HF1,
-    LIFT_RATIO,
-    N_F,
-    N_MODES,
-    N_V,
-    O_DPSIC4,
-    O_I_F,
-    O_I_HF,
-    O_NF,
-    O_PSIC4,
-    O_RC4,
-    RHO,
+from airship_gym.model.accessors import (
+    I_F,
+    I_HF,
+    dpsic4,
+    fin_lift,
+    fin_s1,
+    fin_x1,
+    hf0,
+    hf1,
+    lift_ratio,
+    n_f,
+    n_modes,
+    n_v,
+    nF,
+    psic4,
+    rc4,
+    rho,
 )
+from airship_gym.model.kinematics import add_wrench
 
 # columns of the per-fin state filled by fin_incidence_into
 F_Q0, F_ALPHA, F_UX, F_UY, F_UZ = range(5)
@@ -42,44 +42,44 @@ def fin_incidence_into(fs, vrel, omega, q, qd, c):
     hull-due-to-fin, axial-drag and control-surface terms. Constants: n_F, r(c/4) (n_f, 3);
     psi_i and dpsi_i/dx at the quarter-chord station (N,).
     """
-    N = int(c[N_MODES])
-    nf = int(c[N_F])
-    w0 = 1 + int(c[N_V])
-    oN, oR, oPs, oDPs = int(c[O_NF]), int(c[O_RC4]), int(c[O_PSIC4]), int(c[O_DPSIC4])
-    rho = c[RHO]
+    N = n_modes(c)
+    w0 = 1 + n_v(c)
+    n, r, ps, dps = nF(c), rc4(c), psic4(c), dpsic4(c)
+    rho_ = rho(c)
     p_, q_, r_ = omega[0], omega[1], omega[2]
     ty = tz = sy = sz = 0.0
     for i in range(N):
-        ty += qd[i] * c[oPs + i]
-        tz += qd[N + i] * c[oPs + i]
-        sy += q[i] * c[oDPs + i]
-        sz += q[N + i] * c[oDPs + i]
-    for k in range(nf):
-        rx, ry, rz = c[oR + 3 * k], c[oR + 3 * k + 1], c[oR + 3 * k + 2]
+        ty += qd[i] * ps[i]
+        tz += qd[N + i] * ps[i]
+        sy += q[i] * dps[i]
+        sz += q[N + i] * dps[i]
+    for k in range(n_f(c)):
+        rx, ry, rz = r[k, 0], r[k, 1], r[k, 2]
         u0 = vrel[w0 + k, 0]
         vx = u0 + q_ * rz - r_ * ry
         vy = vrel[w0 + k, 1] + r_ * rx - p_ * rz + ty - u0 * sy
         vz = vrel[w0 + k, 2] + p_ * ry - q_ * rx + tz - u0 * sz
-        vn = vx * c[oN + 3 * k] + vy * c[oN + 3 * k + 1] + vz * c[oN + 3 * k + 2]
-        fs[k, F_Q0] = 0.5 * rho * (vx * vx + vy * vy + vz * vz)
+        vn = vx * n[k, 0] + vy * n[k, 1] + vz * n[k, 2]
+        fs[k, F_Q0] = 0.5 * rho_ * (vx * vx + vy * vy + vz * vz)
         fs[k, F_ALPHA] = np.arctan2(-vn, np.abs(vx))
         fs[k, F_UX], fs[k, F_UY], fs[k, F_UZ] = vx, vy, vz
 
 
 @njit(cache=True, inline="always")
-def _fin_term(out, row, fs, factor, force_int, x1, s1, o_modal, q, c):
+def _fin_term(out, row, fs, coef, modal, q, c):
     """Sum over fins of a normal force ``factor q0_k alpha_k force_int n_k`` whose first
-    moments are x1 (along x) and s1 (along the span e_s = [0, -n_z, n_y]) and whose modal
-    integrals (N,) start at offset ``o_modal`` of ``c``:
+    moments are x1 (along x) and s1 (along the span e_s = [0, -n_z, n_y]), with
+    ``coef = (factor, force_int, x1, s1)``, and whose modal integrals are ``modal`` (N,):
     F, M = (x1 e_x + s1 e_s) x n + sum q_i modal_i d_i x n, Q_i = modal_i d_i.n.
     Scalar code; the shape directions are e_y (i < N) and e_z (i >= N)."""
-    N = int(c[N_MODES])
-    oN = int(c[O_NF])
+    factor, force_int, x1, s1 = coef
+    N = n_modes(c)
+    n = nF(c)
     Fy = Fz = Mx = My = Mz = 0.0
     cy = cz = 0.0          # sum_k coef_k n_k (y, z): the modal forces are modal_i times these
-    for k in range(int(c[N_F])):
+    for k in range(n_f(c)):
         coef = factor * fs[k, F_Q0] * fs[k, F_ALPHA]
-        ny, nz = c[oN + 3 * k + 1], c[oN + 3 * k + 2]
+        ny, nz = n[k, 1], n[k, 2]
         # r1 = (x1, -s1 nz, s1 ny); r1 x n with n = (0, ny, nz)
         Mx += coef * (-s1 * nz * nz - s1 * ny * ny)
         My += coef * (-x1 * nz)
@@ -89,7 +89,7 @@ def _fin_term(out, row, fs, factor, force_int, x1, s1, o_modal, q, c):
         cy += coef * ny
         cz += coef * nz
     for i in range(N):
-        md = c[o_modal + i]
+        md = modal[i]
         # lateral: e_y x n = (nz, 0, 0); vertical: e_z x n = (-ny, 0, 0)
         Mx += q[i] * md * cz - q[N + i] * md * cy
         out[row, 6 + i] += md * cy
@@ -101,12 +101,11 @@ def _fin_term(out, row, fs, factor, force_int, x1, s1, o_modal, q, c):
 def fins(out, row, fs, q, c):
     """Eqs. (25)-(28), every fin: F = q0 (C_La/C_la) alpha_F int int DCp_a (1+R^2/s^2) n_F,
     moment of (r + u) x f over the planform, Q_F,i = q0 (C_La/C_la) alpha_F I_F,i . n_F."""
-    _fin_term(out, row, fs, c[LIFT_RATIO], c[FIN_LIFT], c[FIN_X1], c[FIN_S1],
-              int(c[O_I_F]), q, c)
+    _fin_term(out, row, fs, (lift_ratio(c), fin_lift(c), fin_x1(c), fin_s1(c)), I_F(c), q, c)
 
 
 @njit(cache=True, inline="always")
 def hull_due_to_fins(out, row, fs, q, c):
     """Eqs. (29)-(30), every fin: f_H(F) = 2 q0 alpha_F pi R^2 C_H(F) n_F along the hull, with
     q0 and alpha_F of that fin (Eq. 26); the force acts on the centreline (s = 0)."""
-    _fin_term(out, row, fs, 2.0, c[HF0], c[HF1], 0.0, int(c[O_I_HF]), q, c)
+    _fin_term(out, row, fs, (2.0, hf0(c), hf1(c), 0.0), I_HF(c), q, c)

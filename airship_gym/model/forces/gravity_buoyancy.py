@@ -1,14 +1,15 @@
 """Gravity (Eqs. 5-6) and aerostatics (Eqs. 7-8).
 
 Every term of :mod:`airship_gym.model.forces` adds its body-frame [F, M, Q] (6 + 2N) into row
-``row`` of ``out``; ``c`` is the constant buffer of :mod:`airship_gym.model.packed`.
+``row`` of ``out``; ``c`` is the constant buffer of :mod:`airship_gym.model.packed`, read
+through the accessors of :mod:`airship_gym.model.accessors`.
 """
 
 from __future__ import annotations
 
 from airship_gym._jit import njit
+from airship_gym.model.accessors import I_AS, S0, P, grav, mass, n_modes, rho, volume
 from airship_gym.model.kinematics import add_wrench
-from airship_gym.model.packed import GRAV, MASS, N_MODES, O_I_AS, O_P, O_S0, RHO, VOL
 
 
 @njit(cache=True, inline="always")
@@ -16,14 +17,14 @@ def gravity(out, row, gx, gy, gz, q, c):
     """F_G = m g g_hat; M_G = (r_G + u_G) x F_G with m u_G = sum q_i p_i (Eq. 5);
     Q_G,i = g g_hat . p_i (Eq. 6). (gx, gy, gz): gravity direction in the body frame.
     Constants: S0 = m r_G (3,), P = p_i (2N, 3)."""
-    n2 = 2 * int(c[N_MODES])
-    m, g = c[MASS], c[GRAV]
-    oS, oP = int(c[O_S0]), int(c[O_P])
+    n2 = 2 * n_modes(c)
+    m, g = mass(c), grav(c)
+    S, p = S0(c), P(c)
     mg = m * g
     Fx, Fy, Fz = mg * gx, mg * gy, mg * gz
-    Sx, Sy, Sz = c[oS], c[oS + 1], c[oS + 2]
+    Sx, Sy, Sz = S[0], S[1], S[2]
     for i in range(n2):
-        p0, p1, p2 = c[oP + 3 * i], c[oP + 3 * i + 1], c[oP + 3 * i + 2]
+        p0, p1, p2 = p[i, 0], p[i, 1], p[i, 2]
         Sx += q[i] * p0
         Sy += q[i] * p1
         Sz += q[i] * p2
@@ -36,13 +37,13 @@ def gravity(out, row, gx, gy, gz, q, c):
 def buoyancy(out, row, gx, gy, gz, q, c):
     """F_AS = -rho g V_B g_hat; M_AS = sum q_i I_AS,i x F_AS; Q_AS,i = F_AS . I_AS,i (Eqs. 7-8).
     Constants: I_AS (2N, 3)."""
-    n2 = 2 * int(c[N_MODES])
-    oI = int(c[O_I_AS])
-    b = -c[RHO] * c[GRAV] * c[VOL]
+    n2 = 2 * n_modes(c)
+    ias = I_AS(c)
+    b = -rho(c) * grav(c) * volume(c)
     Fx, Fy, Fz = b * gx, b * gy, b * gz
     ux = uy = uz = 0.0
     for i in range(n2):
-        i0, i1, i2 = c[oI + 3 * i], c[oI + 3 * i + 1], c[oI + 3 * i + 2]
+        i0, i1, i2 = ias[i, 0], ias[i, 1], ias[i, 2]
         ux += q[i] * i0
         uy += q[i] * i1
         uz += q[i] * i2

@@ -54,33 +54,42 @@ viscous term.
 from __future__ import annotations
 
 from airship_gym._jit import njit
+from airship_gym.model.accessors import gtab, n_f, n_g, n_modes, n_v
 from airship_gym.model.kinematics import add_wrench
-from airship_gym.model.packed import N_F, N_G, N_MODES, N_V, O_GTAB
+from airship_gym.model.packed import GT_POT, GT_PSI, GT_X
 
 
 @njit(cache=True, inline="always")
-def _stations(out, row, vrel, q, c, o0, width, pcol, j0, n, N, cy, cz):
-    """f_g at the n stations of one table (rows of ``width`` from ``o0``: x, the coefficient
-    rho (k2 - k1) dS/deps w, ..., psi_1..psi_N from column ``pcol``) with the wind rows
-    j0 .. j0 + n - 1 of ``vrel``: Q into out[row]; returns (F_y, F_z, M_x, M_y, M_z, loaded)."""
+def gust_strip(out, row, vrel, q, c):
+    """f_g of the module docstring at the strip stations (nose to eps_V) into out[row]; at
+    the viscous stations f_g is added to the viscous row by :func:`hull_viscous`.
+
+    ``vrel`` (n_wind, 3): body velocity relative to the air at the wind points (row 0 the c.v.;
+    vrel[0] - vrel[j] = R^T (w_j - w_cv)); the strip stations are rows 1 + n_v + n_f ..
+    Constants: ``gtab``, one row per strip station of :func:`packed.gust_table` (x, the
+    coefficient rho (k2 - k1) dS/deps w, psi_i; columns GT_*). Stations where the wind equals
+    the c.v. wind contribute nothing (an exact zero: a uniform wind leaves ``out`` unchanged).
+    Q_i does not depend on q (only M_x does), which the quasi-static solve uses."""
+    N = n_modes(c)
+    T = gtab(c)
+    j0 = 1 + n_v(c) + n_f(c)
+    cy, cz = vrel[0, 1], vrel[0, 2]
     Fy = Fz = Mx = My = Mz = 0.0
     loaded = False
-    for k in range(n):
+    for k in range(n_g(c)):
         j = j0 + k
         gy = cy - vrel[j, 1]
         gz = cz - vrel[j, 2]
         if gy == 0.0 and gz == 0.0:
             continue
         loaded = True
-        o = o0 + width * k
-        s = c[o + 1] * vrel[j, 0]
+        s = T[k, GT_POT] * vrel[j, 0]
         fy = s * gy
         fz = s * gz
-        x = c[o]
+        x = T[k, GT_X]
         uy = uz = 0.0
-        op = o + pcol
         for i in range(N):
-            ps = c[op + i]
+            ps = T[k, GT_PSI + i]
             uy += q[i] * ps
             uz += q[N + i] * ps
             out[row, 6 + i] += ps * fy
@@ -90,24 +99,5 @@ def _stations(out, row, vrel, q, c, o0, width, pcol, j0, n, N, cy, cz):
         Mx += uy * fz - uz * fy
         My -= x * fz
         Mz += x * fy
-    return Fy, Fz, Mx, My, Mz, loaded
-
-
-@njit(cache=True, inline="always")
-def gust_strip(out, row, vrel, q, c):
-    """f_g of the module docstring at the strip stations (nose to eps_V) into out[row]; at
-    the viscous stations f_g is added to the viscous row by :func:`hull_viscous`.
-
-    ``vrel`` (n_wind, 3): body velocity relative to the air at the wind points (row 0 the c.v.;
-    vrel[0] - vrel[j] = R^T (w_j - w_cv)). Stations where the wind equals the c.v. wind
-    contribute nothing (an exact zero: a uniform wind leaves ``out`` unchanged). Q_i does not
-    depend on q (only M_x does), which the quasi-static solve uses."""
-    N = int(c[N_MODES])
-    nv = int(c[N_V])
-    cy, cz = vrel[0, 1], vrel[0, 2]
-    # the strip stations (packed.gust_table) at wind rows 1 + n_v + n_f ..; the viscous
-    # stations' share is added inside the viscous term (hull_viscous, its ``gust`` flag)
-    a = _stations(out, row, vrel, q, c, int(c[O_GTAB]), 2 + N, 2, 1 + nv + int(c[N_F]),
-                  int(c[N_G]), N, cy, cz)
-    if a[5]:
-        add_wrench(out, row, 0.0, a[0], a[1], a[2], a[3], a[4])
+    if loaded:
+        add_wrench(out, row, 0.0, Fy, Fz, Mx, My, Mz)

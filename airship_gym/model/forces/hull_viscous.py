@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from airship_gym._jit import njit
+from airship_gym.model.accessors import n_modes, n_v, vtab
 from airship_gym.model.kinematics import add_wrench
-from airship_gym.model.packed import N_MODES, N_V, O_VTAB
+from airship_gym.model.packed import VT_POT, VT_PSI, VT_VISC, VT_X
 
 
 @njit(cache=True, inline="always")
@@ -24,8 +25,9 @@ def hull_viscous(out, row, vrel, omega, q, qd, c, gust):
     integrate f and (r + u) x f; Q_V,i = int f . Psi_i (Eq. 23).
 
     Written with scalars: with Psi_i = psi_i e_y (lateral) and Psi_{N+i} = psi_i e_z
-    (vertical), u = (0, u_y, u_z) and omega x r = (0, r x, -q x). Constants: one row per
-    station of :func:`packed.viscous_table` (x, the two coefficients of f, psi_i, dpsi_i/dx).
+    (vertical), u = (0, u_y, u_z) and omega x r = (0, r x, -q x). Constants: ``vtab``, one
+    row per station of :func:`packed.viscous_table` (x, the two coefficients of f, psi_i,
+    dpsi_i/dx; columns VT_*).
 
     ``gust`` (the gust strip term on, :mod:`forces.gust_strip`): the potential crossflow part
     (the (k2 - k1) coefficient) reads the lateral wind at the c.v., not the local one. That is
@@ -34,21 +36,18 @@ def hull_viscous(out, row, vrel, omega, q, qd, c, gust):
     so that it costs no second loop; g is exactly 0 in a uniform wind, which leaves f
     unchanged bit for bit.
     """
-    N = int(c[N_MODES])
-    nv = int(c[N_V])
-    oT = int(c[O_VTAB])
-    w = 3 + 2 * N           # row length of the station table (packed.viscous_table)
+    N = n_modes(c)
+    T = vtab(c)             # one row per station (packed.viscous_table)
     q_, r_ = omega[1], omega[2]
     cy, cz = vrel[0, 1], vrel[0, 2]
     Fy = Fz = Mx = My = Mz = 0.0
-    for j in range(nv):
-        o = oT + w * j
-        x = c[o]
+    for j in range(n_v(c)):
+        x = T[j, VT_X]
         u0 = vrel[1 + j, 0]
         uy = uz = ty = tz = 0.0
         for i in range(N):
-            ps = c[o + 3 + i]
-            dps = c[o + 3 + N + i]
+            ps = T[j, VT_PSI + i]
+            dps = T[j, VT_PSI + N + i]
             uy += q[i] * ps
             uz += q[N + i] * ps
             ty += qd[i] * ps - u0 * q[i] * dps
@@ -56,11 +55,11 @@ def hull_viscous(out, row, vrel, omega, q, qd, c, gust):
         vy = vrel[1 + j, 1] + r_ * x + ty
         vz = vrel[1 + j, 2] - q_ * x + tz
         lat = np.sqrt(vy * vy + vz * vz)
-        s = -c[o + 1] * u0 + c[o + 2] * lat
+        s = -T[j, VT_POT] * u0 + T[j, VT_VISC] * lat
         fy = -vy * s
         fz = -vz * s
         if gust:
-            p = c[o + 1] * u0
+            p = T[j, VT_POT] * u0
             fy += p * (cy - vrel[1 + j, 1])
             fz += p * (cz - vrel[1 + j, 2])
         Fy += fy
@@ -69,7 +68,7 @@ def hull_viscous(out, row, vrel, omega, q, qd, c, gust):
         My -= x * fz
         Mz += x * fy
         for i in range(N):
-            ps = c[o + 3 + i]
+            ps = T[j, VT_PSI + i]
             out[row, 6 + i] += ps * fy
             out[row, 6 + N + i] += ps * fz
     add_wrench(out, row, 0.0, Fy, Fz, Mx, My, Mz)

@@ -10,37 +10,37 @@ from __future__ import annotations
 import numpy as np
 
 from airship_gym._jit import njit
+from airship_gym.model.accessors import M_qq, M_qs, M_rq, M_rr, M_rs, M_ss, n_modes
 from airship_gym.model.kinematics import add_wrench
-from airship_gym.model.packed import N_MODES, O_M_QQ, O_M_QS, O_M_RQ, O_M_RR, O_M_RS, O_M_SS
 
 
 @njit(cache=True, inline="always")
 def add_added_mass_matrix(M, q, c):
     """M += M_AT(q) of Eq. (17), (6+2N, 6+2N): the q-terms fill the u0 row and column."""
-    n2 = 2 * int(c[N_MODES])
-    oRR, oRQ, oQQ = int(c[O_M_RR]), int(c[O_M_RQ]), int(c[O_M_QQ])
-    oRS, oQS, oSS = int(c[O_M_RS]), int(c[O_M_QS]), int(c[O_M_SS])
+    n2 = 2 * n_modes(c)
+    rr, rq, qq = M_rr(c), M_rq(c), M_qq(c)
+    rs, qs, ss = M_rs(c), M_qs(c), M_ss(c)
     for i in range(6):
         for k in range(6):
-            M[i, k] += c[oRR + 6 * i + k]
+            M[i, k] += rr[i, k]
         for k in range(n2):
-            M[i, 6 + k] += c[oRQ + n2 * i + k]
-            M[6 + k, i] += c[oRQ + n2 * i + k]
+            M[i, 6 + k] += rq[i, k]
+            M[6 + k, i] += rq[i, k]
     qMq = 0.0
     for i in range(n2):
         for k in range(n2):
-            M[6 + i, 6 + k] += c[oQQ + n2 * i + k]
-            qMq += q[i] * c[oSS + n2 * i + k] * q[k]
+            M[6 + i, 6 + k] += qq[i, k]
+            qMq += q[i] * ss[i, k] * q[k]
     for i in range(6):
         col = 0.0
         for k in range(n2):
-            col += c[oRS + n2 * i + k] * q[k]
+            col += rs[i, k] * q[k]
         M[i, 0] += col
         M[0, i] += col
     for i in range(n2):
         col = 0.0
         for k in range(n2):
-            col += c[oQS + n2 * i + k] * q[k]
+            col += qs[i, k] * q[k]
         M[6 + i, 0] += col
         M[0, 6 + i] += col
     M[0, 0] += qMq
@@ -49,7 +49,7 @@ def add_added_mass_matrix(M, q, c):
 @njit(cache=True, inline="always")
 def added_mass_matrix(q, c):
     """M_AT(q) of Eq. (17) as a new (6+2N, 6+2N) array."""
-    n = 6 + 2 * int(c[N_MODES])
+    n = 6 + 2 * n_modes(c)
     M = np.zeros((n, n))
     add_added_mass_matrix(M, q, c)
     return M
@@ -71,9 +71,9 @@ def potential_nonlinear(out, row, vrel, omega, q, qd, c, g):
         a    = v^T M_rs qd + qd^T M_sq qd + 2 u0 qd^T M_ss q
         b    = v^T M_rs q + q^T M_sq qd + u0 q^T M_ss q
     """
-    n2 = 2 * int(c[N_MODES])
-    oRR, oRQ = int(c[O_M_RR]), int(c[O_M_RQ])
-    oRS, oQS, oSS = int(c[O_M_RS]), int(c[O_M_QS]), int(c[O_M_SS])
+    n2 = 2 * n_modes(c)
+    rr, rq = M_rr(c), M_rq(c)
+    rs, qs, ss = M_rs(c), M_qs(c), M_ss(c)
     vx, vy, vz = vrel[0, 0], vrel[0, 1], vrel[0, 2]
     wx, wy, wz = omega[0], omega[1], omega[2]
     u0 = vx
@@ -83,24 +83,24 @@ def potential_nonlinear(out, row, vrel, omega, q, qd, c, g):
     for i in range(6):
         s = 0.0
         for b in range(6):
-            s += c[oRR + 6 * i + b] * vw[b]
+            s += rr[i, b] * vw[b]
         for k in range(n2):
-            s += c[oRQ + n2 * i + k] * qd[k] + u0 * c[oRS + n2 * i + k] * q[k]
-            g[6 + i] += c[oRS + n2 * i + k] * qd[k]
+            s += rq[i, k] * qd[k] + u0 * rs[i, k] * q[k]
+            g[6 + i] += rs[i, k] * qd[k]
         g[i] += s
     # a and b; Q needs M_qs qd, M_sq qd, M_ss q, M_sr v
     a = b = 0.0
     for j in range(n2):
         sr_v = 0.0
         for i in range(6):
-            sr_v += vw[i] * c[oRS + n2 * i + j]
+            sr_v += vw[i] * rs[i, j]
         a += sr_v * qd[j]
         b += sr_v * q[j]
         sq_qd = ss_q = qs_qd = 0.0
         for k in range(n2):
-            sq_qd += c[oQS + n2 * k + j] * qd[k]
-            qs_qd += c[oQS + n2 * j + k] * qd[k]
-            ss_q += c[oSS + n2 * j + k] * q[k]
+            sq_qd += qs[k, j] * qd[k]
+            qs_qd += qs[j, k] * qd[k]
+            ss_q += ss[j, k] * q[k]
         a += qd[j] * sq_qd + 2.0 * u0 * qd[j] * ss_q
         b += q[j] * sq_qd + u0 * q[j] * ss_q
         out[row, 6 + j] += -u0 * qs_qd + u0 * sq_qd + u0 * u0 * ss_q + u0 * sr_v

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from airship_gym._jit import njit
+from airship_gym.model.accessors import n_modes, n_t, psiT, rT
 from airship_gym.model.kinematics import add_wrench
-from airship_gym.model.packed import N_MODES, N_T, O_PSIT, O_RT
 
 
 @njit(cache=True, inline="always")
@@ -15,16 +15,16 @@ def thrust(out, row, u, q, c):
     deflection there: M_T = (r_T + sum q_i Psi_i(r_T)) x F_T, Q_T,i = F_T . Psi_i(r_T) (Eq. 9;
     the paper's F_T = [F_T, 0, 0] is mu = 0). Psi_i = psi_i e_y (i < N), psi_i e_z (i >= N).
     Constants: rT (n_t, 3), psiT (N, n_t). Inputs u = [dE, dR, T_1..T_nt, mu_1..mu_nt]."""
-    N = int(c[N_MODES])
-    nt = int(c[N_T])
-    oR, oPs = int(c[O_RT]), int(c[O_PSIT])
-    for k in range(nt):
+    N = n_modes(c)
+    n_thr = n_t(c)
+    r_T, psi_T = rT(c), psiT(c)
+    for k in range(n_thr):
         T = u[2 + k]
-        mu = u[2 + nt + k]
+        mu = u[2 + n_thr + k]
         Fx, Fz = T * np.cos(mu), -T * np.sin(mu)
-        rx, ry, rz = c[oR + 3 * k], c[oR + 3 * k + 1], c[oR + 3 * k + 2]
+        rx, ry, rz = r_T[k, 0], r_T[k, 1], r_T[k, 2]
         for i in range(N):
-            ps = c[oPs + nt * i + k]
+            ps = psi_T[i, k]
             ry += q[i] * ps
             rz += q[N + i] * ps
             out[row, 6 + N + i] += ps * Fz        # F_y = 0: lateral modes get nothing
