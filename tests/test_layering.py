@@ -49,3 +49,32 @@ def test_agents_do_not_import_scripts():
     for path in sorted((ROOT / "agents").rglob("*.py")):
         for mod in _imports(path):
             assert not mod.startswith(("scripts", "train", "evaluate")), (path, mod)
+
+
+def _compiled_functions():
+    for path in sorted(PKG.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+            if isinstance(node, ast.FunctionDef) and any(
+                    "njit" in ast.unparse(d) for d in node.decorator_list):
+                yield path, node
+
+
+def test_no_compiled_function_takes_more_than_8_parameters():
+    """Issue 15: records and grouped work arrays instead of long positional lists."""
+    funcs = list(_compiled_functions())
+    assert len(funcs) > 50                       # the scan finds the compiled code
+    wide = [f"{p.relative_to(ROOT)}:{f.name} ({len(f.args.args)})" for p, f in funcs
+            if len(f.args.args) > 8]
+    assert not wide, wide
+
+
+def test_constant_offsets_only_in_the_generated_accessors():
+    """No hand-written offset arithmetic into the constant buffer: c[O_...] and int(c[...])
+    appear only in model/accessors.py (generated from model/layout.py)."""
+    import re
+
+    pat = re.compile(r"\bc\[\s*(O_|int\(|o\s*\+|N_MODES|N_V|N_F|N_T|N_G)")
+    hits = [f"{p.relative_to(ROOT)}:{i}" for p in sorted(PKG.rglob("*.py"))
+            if p.name != "accessors.py"
+            for i, line in enumerate(p.read_text().splitlines(), 1) if pat.search(line)]
+    assert not hits, hits

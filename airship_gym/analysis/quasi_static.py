@@ -186,10 +186,10 @@ class QuasiStaticPoint:
         M = self._mass(q) if rd.added_mass_at_q else self.Ma0
         acc = np.linalg.solve(M, F)
         phi, theta = xi[0], xi[1]
-        p, qq, r = xi[5], xi[6], xi[7]
+        p, q_rate, r = xi[5], xi[6], xi[7]
         out = np.empty(8)
-        out[0] = p + np.tan(theta) * (qq * np.sin(phi) + r * np.cos(phi))
-        out[1] = qq * np.cos(phi) - r * np.sin(phi)
+        out[0] = p + np.tan(theta) * (q_rate * np.sin(phi) + r * np.cos(phi))
+        out[1] = q_rate * np.cos(phi) - r * np.sin(phi)
         out[2:8] = acc
         return out
 
@@ -422,11 +422,11 @@ def implicit_jacobians(sim, trim, rd, h_x, h_u, euler=None):
     fu[2:8] = Ginv[:, nx:nx + n_u]
     fq[2:8] = Ginv[:, nx + n_u:]
     # kinematics phi_dot = p + tan(theta) (q sin(phi) + r cos(phi)), theta_dot = q cos - r sin
-    phi, th, qq, r = xi0[0], xi0[1], xi0[6], xi0[7]
+    phi, th, q_rate, r = xi0[0], xi0[1], xi0[6], xi0[7]
     sp, cp, tt = np.sin(phi), np.cos(phi), np.tan(th)
-    fx[0, [0, 1, 5, 6, 7]] = (tt * (qq * cp - r * sp), (1.0 + tt * tt) * (qq * sp + r * cp),
+    fx[0, [0, 1, 5, 6, 7]] = (tt * (q_rate * cp - r * sp), (1.0 + tt * tt) * (q_rate * sp + r * cp),
                               1.0, tt * sp, tt * cp)
-    fx[1, [0, 6, 7]] = (-qq * sp - r * cp, cp, -sp)
+    fx[1, [0, 6, 7]] = (-q_rate * sp - r * cp, cp, -sp)
     S = np.linalg.solve(Rq, np.hstack([Rx, Ru]))
     A = fx - fq @ S[:, :nx]
     B = fu - fq @ S[:, nx:]

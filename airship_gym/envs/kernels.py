@@ -139,20 +139,20 @@ def _advance_row(P, S, b, a):
     for j in range(P.active.shape[0]):
         v = a[b, j]
         full[P.active[j]] = min(1.0, max(-1.0, v))
-    limits, lag, lim = P.limits, P.lag, P.rate_step
+    limits, lag, rate_step = P.limits, P.lag, P.rate_step
     for ch in range(4):
         tgt = 0.5 * (full[ch] + 1.0) * limits[ch] if ch == 2 else full[ch] * limits[ch]
         y = act[b, ch]
         d = tgt + (y - tgt) * lag[ch] - y
-        d = min(lim[ch], max(-lim[ch], d))
+        d = min(rate_step[ch], max(-rate_step[ch], d))
         act[b, ch] = y + d
     U = S.U
-    nT = P.n_thrusters
+    n_thr = P.n_thrusters
     U[b, 0] = act[b, 0]
     U[b, 1] = act[b, 1]
-    for i in range(nT):
+    for i in range(n_thr):
         U[b, 2 + i] = act[b, 2]
-        U[b, 2 + nT + i] = act[b, 3]
+        U[b, 2 + n_thr + i] = act[b, 3]
     pk = S.PK[b] if S.PK.shape[0] > 1 else S.PK[0]
     xn = _substeps(S.X[b].copy(), U[b], S.GEN[b], S.WIND[b], pk, P.dt, P.substeps)
     good = True

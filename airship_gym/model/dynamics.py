@@ -534,11 +534,11 @@ def derivatives_into(xd, x, u, gen, wind_e, c, wk):
     for a in range(3):
         xd[a] = R[a, 0] * vx + R[a, 1] * vy + R[a, 2] * vz
     q0, q1, q2, q3 = x[3], x[4], x[5], x[6]
-    p, qq, r = x[10], x[11], x[12]
-    xd[3] = 0.5 * (-q1 * p - q2 * qq - q3 * r)
-    xd[4] = 0.5 * (q0 * p + q2 * r - q3 * qq)
-    xd[5] = 0.5 * (q0 * qq + q3 * p - q1 * r)
-    xd[6] = 0.5 * (q0 * r + q1 * qq - q2 * p)
+    p_, q_, r_ = x[10], x[11], x[12]       # body rates (q_: pitch rate, not a modal q)
+    xd[3] = 0.5 * (-q1 * p_ - q2 * q_ - q3 * r_)
+    xd[4] = 0.5 * (q0 * p_ + q2 * r_ - q3 * q_)
+    xd[5] = 0.5 * (q0 * q_ + q3 * p_ - q1 * r_)
+    xd[6] = 0.5 * (q0 * r_ + q1 * q_ - q2 * p_)
     ### Dynamics
     _fill_mass_matrix(M, ip, c)
     if enabled(c)[T_POT] != 0.0:

@@ -16,8 +16,8 @@ Inputs ``u`` (n_u = 2 + 2 n_thrusters)::
 
     delta_E   [0]    elevator, positive trailing edge down [rad]
     delta_R   [1]    rudder, positive trailing edge left [rad]
-    thrust    [2:2+nT]       thrust of each propulsor [N]
-    vector    [2+nT:2+2nT]   thrust-vector angle of each propulsor, positive tilts the thrust
+    thrust    [2:2+n_t]      thrust of each propulsor [N]
+    vector    [2+n_t:2+2n_t] thrust-vector angle of each propulsor, positive tilts the thrust
                              upward (toward -z): F_T = T [cos mu, 0, -sin mu] [rad]
 
 Actuator dynamics (lag, rate limits) are not in the physics state; the environment layer

@@ -16,10 +16,10 @@ from agents.controllers import make_policy  # noqa: E402
 
 
 @pytest.mark.parametrize("env_id", ["FlexAirshipPitch-v0", "FlexAirship-v0"])
-def test_pid_beats_zero_action_on_the_suite(env_id):
+def test_pid_beats_zero_action_on_the_suite(env_id, zero_suite):
     """Measured (README): PID returns ~400-450 per 60 s episode, zero-action below 0."""
     pid, _ = evaluate.evaluate("pid", env_id, 2)
-    zero, _ = evaluate.evaluate("zero", env_id, 2)
+    zero = zero_suite(env_id)
     assert pid["mean_return"] > zero["mean_return"] + 200.0
     assert pid["structural_failures"] == 0
     assert pid["mean_rms_altitude_error"] < 0.2 * zero["mean_rms_altitude_error"]

@@ -62,11 +62,11 @@ def test_kalman_filter_tracks_the_elastic_state():
 
 
 @pytest.mark.parametrize("env_id", ["FlexAirshipPitch-v0", "FlexAirship-v0"])
-def test_lqr_beats_zero_and_the_flexible_design_bends_less(env_id):
+def test_lqr_beats_zero_and_the_flexible_design_bends_less(env_id, zero_suite):
     """Measured (README table): both LQRs return ~400-440 against zero's < 0; the design
     with the bending moments in its cost has the lower peak load (0.48 vs 0.52 on Pitch,
     0.57 vs 0.62 on Full, 2-4 episodes)."""
-    zero, _ = evaluate.evaluate("zero", env_id, 2)
+    zero = zero_suite(env_id)
     lqr, _ = evaluate.evaluate("lqr", env_id, 2)
     flex, _ = evaluate.evaluate("lqr_flex", env_id, 2)
     for s in (lqr, flex):

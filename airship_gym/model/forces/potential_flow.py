@@ -18,7 +18,7 @@ from airship_gym.model.kinematics import add_wrench
 def add_added_mass_matrix(M, q, c):
     """M += M_AT(q) of Eq. (17), (6+2N, 6+2N): the q-terms fill the u0 row and column."""
     n2 = 2 * n_modes(c)
-    rr, rq, qq = M_rr(c), M_rq(c), M_qq(c)
+    rr, rq, m_qq = M_rr(c), M_rq(c), M_qq(c)
     rs, qs, ss = M_rs(c), M_qs(c), M_ss(c)
     for i in range(6):
         for k in range(6):
@@ -29,7 +29,7 @@ def add_added_mass_matrix(M, q, c):
     qMq = 0.0
     for i in range(n2):
         for k in range(n2):
-            M[6 + i, 6 + k] += qq[i, k]
+            M[6 + i, 6 + k] += m_qq[i, k]
             qMq += q[i] * ss[i, k] * q[k]
     for i in range(6):
         col = 0.0
