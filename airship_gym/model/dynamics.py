@@ -83,6 +83,7 @@ from airship_gym.model.forces.hull_viscous import hull_viscous
 from airship_gym.model.forces.potential_flow import add_added_mass_matrix, potential_nonlinear
 from airship_gym.model.forces.thrust import thrust
 from airship_gym.model.kinematics import dcm_body_to_ned, dcm_into
+from airship_gym.model.views import c_view
 
 __all__ = ["derivatives", "derivatives_into", "work_size", "term_forces", "quasi_static_q",
            "system_mass_matrix", "inertia_parts", "solve_spd", "n_wind_points"]
@@ -491,30 +492,31 @@ def derivatives(x, u, gen, wind_e, c):
 @njit(cache=True)
 def derivatives_into(xd, x, u, gen, wind_e, c, wk):
     """:func:`derivatives` into ``xd``, with every temporary carved from the work array ``wk``
-    (length :func:`work_size`), so that an evaluation allocates nothing (measured: the nine
+    (length :func:`work_size`; views by :func:`views.c_view`), so that an evaluation allocates
+    nothing (measured: the nine
     small allocations it replaces cost ~0.5 us of a ~7 us evaluation)."""
     n2 = 2 * n_modes(c)
     n = 6 + n2
     nw = wind_e.shape[0]
     nf = n_f(c)
     o = 0
-    R = wk[o:o + 9].reshape((3, 3))
+    R = c_view(wk, o, (3, 3))
     o += 9
-    rows = wk[o:o + N_ROWS * n].reshape((N_ROWS, n))
+    rows = c_view(wk, o, (N_ROWS, n))
     o += N_ROWS * n
-    rhs = wk[o:o + n]
+    rhs = c_view(wk, o, (n,))
     o += n
-    M = wk[o:o + n * n].reshape((n, n))
+    M = c_view(wk, o, (n, n))
     o += n * n
-    vrel = wk[o:o + 3 * nw].reshape((nw, 3))
+    vrel = c_view(wk, o, (nw, 3))
     o += 3 * nw
-    fs = wk[o:o + 5 * nf].reshape((nf, 5))
+    fs = c_view(wk, o, (nf, 5))
     o += 5 * nf
-    g = wk[o:o + 12]
+    g = c_view(wk, o, (12,))
     o += 12
-    ip = wk[o:o + 12 + 3 * n2]
+    ip = c_view(wk, o, (12 + 3 * n2,))
     o += 12 + 3 * n2
-    zq = wk[o:o + n2]
+    zq = c_view(wk, o, (n2,))
     dcm_into(R, x[3:7])
     rows[:] = 0.0
     q_aero, ok, q = _fill_rows(rows, x, u, wind_e, R, c, (vrel, fs, g, ip, zq))

@@ -54,7 +54,7 @@ def test_kernel_observation_follows_the_table(core):
     # the modal block after the flight entries
     N2 = 2 * core.N
     np.testing.assert_allclose(core.obs[0, N_FLIGHT_OBS:N_FLIGHT_OBS + N2],
-                               core.X[0, 13:13 + N2] / core.q_ref, rtol=2e-6, atol=1e-7)
+                               core.X[0, core.lay.q] / core.q_ref, rtol=2e-6, atol=1e-7)
 
 
 def test_obs_index_names_the_unknown():
