@@ -33,6 +33,7 @@ import numpy as np
 from airship_gym.analysis.trim import TrimError, trim_level
 from airship_gym.envs import kernels
 from airship_gym.envs.config import ELASTIC_OBS, MAX_HISTORY_BYTES, EnvConfig, episode_steps
+from airship_gym.envs.core_state import RowDims, allocate, row_arrays
 from airship_gym.envs.episode_wind import episode_wind
 from airship_gym.envs.metrics import tracking_metrics
 from airship_gym.envs.tables import (
@@ -165,6 +166,7 @@ def _wrap(a):
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
 
+@row_arrays
 class AirshipCore:
     """B airships of one task (see :mod:`airship_gym.envs.flex_airship` for the meaning of
     every argument)."""
@@ -271,33 +273,17 @@ class AirshipCore:
         return names
 
     def _alloc(self):
-        B, n = self.num, self.lay.n
-        self.X = np.zeros((B, n))
-        self.U = np.zeros((B, self.lay.n_u))
-        self.GEN = np.zeros((B, 6 + 2 * self.N))
-        self.WIND = np.zeros((B, self.n_wind, 3))
-        self.act = np.zeros((B, 4))          # actuator positions (physical units)
-        self.a_prev = np.zeros((B, self.n_act))
-        self.cmd = np.zeros((B, 3))          # commanded airspeed, altitude, heading
-        self.start = np.zeros((B, 3))        # their initial values
-        self.k = np.zeros(B, dtype=np.int64)
-        self.et = np.ones(B)
-        self.PK = None
+        B = self.num
+        self.PK = None                        # (B, L) once domain randomisation tiles it
+        self._pk_shared = self.c0.pk[None, :]
+        self._dims = RowDims(
+            rows=B, state=self.lay.n, inputs=self.lay.n_u, generalised=6 + 2 * self.N,
+            wind_points=self.n_wind, actions=self.n_act, steps=self.max_steps,
+            stations=self.loads.eps.size, observations=len(self.obs_names),
+            reward_terms=len(REWARD_TERMS))
+        self._S = allocate(self._dims, self._pk_shared)
+        self.start = np.zeros((B, 3))        # initial airspeed, altitude, heading
         self.fields: list = [None] * B
-        self.err_hist = np.zeros((B, self.max_steps + 1, 3))
-        self.peak_load = np.zeros(B)
-        self.cost_sum = np.zeros(B)
-        self.last_ratio = np.zeros(B)
-        self.last_station_idx = np.zeros(B, dtype=np.int64)
-        self.last_moments = np.zeros((B, 2, self.loads.eps.size))
-        self.trim_a = np.zeros((B, 4))       # trim positions in action units
-        self.obs = np.zeros((B, len(self.obs_names)), dtype=np.float32)
-        self.terms = np.zeros((B, len(REWARD_TERMS)))   # reward terms (tasks.REWARD_TERMS)
-        self.flight = np.zeros((B, 5))       # airspeed, altitude, phi, theta, psi
-        self.cost = np.zeros(B)
-        self.reward = np.zeros(B)
-        self.status = np.zeros(B, dtype=np.int64)
-        self.done = np.zeros(B, dtype=bool)  # episode ended: reset before the next step
         self._started = np.zeros(B, dtype=bool)    # reset at least once
         self._all_started = False
         self._a_shape = (B, self.n_act)
@@ -310,9 +296,7 @@ class AirshipCore:
         env_ = ENVELOPE
         self._envelope = np.array([env_["roll"], env_["pitch"], *env_["airspeed"],
                                    START_ALTITUDE, env_["altitude_band"]])
-        self._ok = np.ones(B, dtype=bool)
         self._all_mask = np.ones(B, dtype=bool)
-        self._pk_shared = self.c0.pk[None, :]
         self._variant_id = int(Variant.of(self.variant))
         self._active_idx = np.flatnonzero(self.active).astype(np.int64)
         self.rate_step = self.rate * self.T    # rate limit x control step, per channel
@@ -324,8 +308,9 @@ class AirshipCore:
         self._records()
 
     def _records(self):
-        """The kernels' two records over this core's arrays (shared, not copied); rebuilt
-        whenever an array is replaced (episode length, per-row constants)."""
+        """The kernels' records: EnvParams from this core's fixed arrays, and the row state
+        (:mod:`core_state`, which owns the row arrays) pointed at the current constant
+        buffers; rebuilt whenever an array is replaced (episode length, per-row constants)."""
         self._P = kernels.EnvParams(
             variant=self._variant_id, n_modes=self.N, n_thrusters=self.n_thrusters, dt=self.sim.dt,
             substeps=self.sim.substeps, max_steps=self.max_steps, active=self._active_idx,
@@ -336,13 +321,7 @@ class AirshipCore:
             envelope=self._envelope, sensor_idx=self.sensor_idx,
             elastic_mode=self._elastic_mode, q_ref=self.q_ref, qd_ref=self.qd_ref,
             obs_div=self._obs_div)
-        self._S = kernels.EnvState(
-            X=self.X, U=self.U, GEN=self.GEN, WIND=self.WIND, PK=self._pk(), act=self.act,
-            trim_a=self.trim_a, a_prev=self.a_prev, cmd=self.cmd, et=self.et, k=self.k,
-            err_hist=self.err_hist, peak=self.peak_load, cost_sum=self.cost_sum, obs=self.obs,
-            terms=self.terms, ratio=self.last_ratio, station=self.last_station_idx,
-            moments=self.last_moments, flight=self.flight, cost=self.cost, ok=self._ok,
-            reward=self.reward, status=self.status, done=self.done)
+        self._S = self._S._replace(PK=self._pk())
         mask, a = self._all_mask, np.zeros((self.num, self.n_act))
         self._measure_k = _entry_point(kernels.measure, self._P, self._S, mask, True, a)
         self._advance_k = _entry_point(kernels.advance if self.num == 1
@@ -360,7 +339,7 @@ class AirshipCore:
         if n == self.max_steps:
             return
         self.max_steps = _checked_history(self.num, n)
-        self.err_hist = np.zeros((self.num, n + 1, 3))
+        self._S = self._S._replace(err_hist=np.zeros((self.num, n + 1, 3)))
         self._records()
         self._started[:] = False
         self._all_started = False
