@@ -231,7 +231,9 @@ def test_closed_stdout_exits_quietly():
                            env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
     finally:
         os.close(write_end)
-    assert r.stderr == ""
+    # nothing but, on a fresh numba cache, the one-line compile notice (airship_gym._jit)
+    notice = "airship_gym: the flight-dynamics kernels are compiled on first use"
+    assert [ln for ln in r.stderr.splitlines() if not ln.startswith(notice)] == []
     assert r.returncode == 1
 
 

@@ -14,6 +14,17 @@ from pathlib import Path
 SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
 
 
+# the one line airship_gym._jit prints in the first process of a new source hash (nothing
+# compiled yet): on a fresh clone it can reach the stderr of whichever subprocess test runs first
+COMPILE_NOTICE = "airship_gym: the flight-dynamics kernels are compiled on first use"
+
+
+def without_compile_notice(stderr: str) -> str:
+    """``stderr`` without the one-line compile notice of a fresh numba cache."""
+    return "".join(line for line in stderr.splitlines(keepends=True)
+                   if not line.startswith(COMPILE_NOTICE))
+
+
 def _module(name: str):
     """The script as the module ``name`` (the scripts import one another and their _cli,
     _safety helpers by these names)."""

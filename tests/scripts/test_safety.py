@@ -14,12 +14,21 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
+
+
+def _run(cmd, **kw) -> subprocess.CompletedProcess:
+    """subprocess.run(cmd, capture_output=True, text=True), stderr without the one-line
+    compile notice that a fresh numba cache prints in its first process (the checks below
+    want exactly the script's own error line)."""
+    r = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    r.stderr = without_compile_notice(r.stderr)
+    return r
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "scripts"))
 
 import _safety  # noqa: E402
 import train  # noqa: E402
-from _inprocess import run_script  # noqa: E402
+from _inprocess import run_script, without_compile_notice  # noqa: E402
 from _safety import (  # noqa: E402
     ConfigError,
     UntrustedFileError,
@@ -91,9 +100,8 @@ def test_train_cli_rejects_hostile_set_values_cleanly(name, tmp_path):
     marker = tmp_path / "marker"
     payload, words = _hostile(marker)[name]
     out = tmp_path / "run"
-    r = subprocess.run([PY, str(ROOT / "scripts" / "train.py"), "--env", "FlexAirshipSpeed-v0",
-                        "--out", str(out), "--set", f"n_steps=64,env_kwargs={payload}"],
-                       capture_output=True, text=True, timeout=120)
+    r = _run([PY, str(ROOT / "scripts" / "train.py"), "--env", "FlexAirshipSpeed-v0",
+              "--out", str(out), "--set", f"n_steps=64,env_kwargs={payload}"], timeout=120)
     assert r.returncode == 2, r.stderr[-2000:]
     assert r.stderr.startswith("train.py: error: env_kwargs: ") and words in r.stderr
     assert "Traceback" not in r.stderr and len(r.stderr.splitlines()) == 1
@@ -104,9 +112,8 @@ def test_train_cli_rejects_hostile_set_values_cleanly(name, tmp_path):
 def test_train_cli_rejects_hostile_policy_kwargs_and_normalize(key, tmp_path):
     marker = tmp_path / "marker"
     payload, _ = _hostile(marker)["module builtins"]
-    r = subprocess.run([PY, str(ROOT / "scripts" / "train.py"), "--algo", "sac", "--out",
-                        str(tmp_path / "run"), "--set", f"{key}={payload}"],
-                       capture_output=True, text=True, timeout=120)
+    r = _run([PY, str(ROOT / "scripts" / "train.py"), "--algo", "sac", "--out",
+              str(tmp_path / "run"), "--set", f"{key}={payload}"], timeout=120)
     assert r.returncode == 2 and r.stderr.startswith(f"train.py: error: {key}: ")
     assert "Traceback" not in r.stderr and not marker.exists()
 
@@ -295,9 +302,8 @@ def test_set_values_reach_the_model_and_meta_marks_the_run(run):
 
 
 def _evaluate(*args, cwd):
-    return subprocess.run([PY, str(ROOT / "scripts" / "evaluate.py"), "--env",
-                           "FlexAirshipSpeed-v0", "--episodes", "1", "--json", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd, timeout=600)
+    return _run([PY, str(ROOT / "scripts" / "evaluate.py"), "--env", "FlexAirshipSpeed-v0",
+                 "--episodes", "1", "--json", *map(str, args)], cwd=cwd, timeout=600)
 
 
 def test_evaluate_refuses_a_model_outside_run_folders(run, tmp_path):
@@ -353,8 +359,8 @@ def test_resume_refuses_a_folder_without_this_projects_meta(run, tmp_path):
     marker = tmp_path / "marker"
     (copy / "checkpoints" / "model_vecnormalize_256_steps.pkl").write_bytes(
         pickle.dumps(_Payload(marker)))
-    r = subprocess.run([PY, str(ROOT / "scripts" / "train.py"), *RESUME, "--timesteps", "384",
-                        "--resume", str(copy)], capture_output=True, text=True, timeout=120)
+    r = _run([PY, str(ROOT / "scripts" / "train.py"), *RESUME, "--timesteps", "384",
+              "--resume", str(copy)], timeout=120)
     assert r.returncode == 2 and r.stderr.startswith(f"train.py: error: refusing to load {copy}")
     assert "pickle" in r.stderr and "--trust_files" in r.stderr and "Traceback" not in r.stderr
     assert not marker.exists()
