@@ -276,12 +276,12 @@ class AirshipCore:
         B = self.num
         self.PK = None                        # (B, L) once domain randomisation tiles it
         self._pk_shared = self.c0.pk[None, :]
-        self._dims = RowDims(
+        dims = RowDims(
             rows=B, state=self.lay.n, inputs=self.lay.n_u, generalised=6 + 2 * self.N,
             wind_points=self.n_wind, actions=self.n_act, steps=self.max_steps,
             stations=self.loads.eps.size, observations=len(self.obs_names),
             reward_terms=len(REWARD_TERMS))
-        self._S = allocate(self._dims, self._pk_shared)
+        self._S = allocate(dims, self._pk_shared)
         self.start = np.zeros((B, 3))        # initial airspeed, altitude, heading
         self.fields: list = [None] * B
         self._started = np.zeros(B, dtype=bool)    # reset at least once
