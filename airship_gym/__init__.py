@@ -14,14 +14,37 @@ _TASKS = {"FlexAirship": ("FlexAirshipEnv", "full"),
           "FlexAirshipHeading": ("FlexAirshipHeadingEnv", "heading"),
           "FlexAirshipSpeed": ("FlexAirshipSpeedEnv", "speed"),
           "FlexAirshipGust": ("FlexAirshipGustEnv", "gust")}
-# A changed dynamics is a new version (Gymnasium's rule). v1: fin added mass in M_rr and the
-# joint calibration of issue 14 (skyship500.toml), the gust strip load along the hull. v0: the
-# physics of issues 2-13, kept for the published baselines (skyship500_v0.toml, same code: the
-# fins out of M_rr, the gust strip term off).
-VERSIONS = {"v1": {}, "v0": {"ship": "skyship500_v0", "terms": {"gust": False}}}
+# A changed dynamics or reward is a new version (Gymnasium's rule). v2: the reward of issue 16
+# (tasks.REWARD_VERSIONS[2]: effort from trim, the load term a hinge above 0.5 M_w, a fixed
+# failure penalty), v1 physics. v1: fin added mass in M_rr and the joint calibration of issue
+# 14 (skyship500.toml), the gust strip load along the hull; the v1 reward. v0: the physics of
+# issues 2-13 (skyship500_v0.toml, same code: the fins out of M_rr, the gust strip term off),
+# the v1 reward; the first published baselines.
+VERSIONS = {"v2": {}, "v1": {"reward_version": 1},
+            "v0": {"ship": "skyship500_v0", "terms": {"gust": False}, "reward_version": 1}}
 _TASK_IDS = {f"{name}-{v}": (cls, task, kw) for v, kw in VERSIONS.items()
              for name, (cls, task) in _TASKS.items()}
+# The constrained (safe-RL) ids: v2 reward without the load term, the load as info["cost"],
+# the episode cost budget in the kwargs (envs/tasks.py, "pitch_safe" and "gust_safe").
+# The budgets live here, not in envs/tasks.py (which reads them), so that registering the ids
+# imports none of the environment modules.
+SAFE_TASKS = {"FlexAirshipPitchSafe-v0": ("FlexAirshipPitchSafeEnv", "pitch_safe"),
+              "FlexAirshipGustSafe-v0": ("FlexAirshipGustSafeEnv", "gust_safe")}
+# [E] about half of LQR's mean episode cost on the first 20 suite episodes (issue 16: Pitch
+# 0.060, Gust 1.059; PID 0.001 and 1.020, LQR on the flexible model 0.000 and 1.358), so that
+# the constraint binds for the best classical reference; README, "Constrained tasks"
+SAFE_COST_BUDGETS = {"pitch_safe": 0.03, "gust_safe": 0.5}
+_TASK_IDS.update({i: (cls, task, {"cost_budget": SAFE_COST_BUDGETS[task]})
+                  for i, (cls, task) in SAFE_TASKS.items()})
 EPISODE_STEPS = 600      # 60 s at the default 10 Hz (the environments' episode_seconds)
+
+# "Solved" = LQR level: spec.reward_threshold is LQR's mean return on the first 20 episodes
+# of the evaluation suite (scripts/evaluate.py --policy lqr --episodes 20, issue 16; README,
+# "Results"), rounded down to 0.1. The -v1 and -v0 ids keep none (their reward is older).
+REWARD_THRESHOLDS = {"FlexAirship-v2": 508.6, "FlexAirshipHeading-v2": 547.7,
+                     "FlexAirshipSpeed-v2": 573.0,
+                     "FlexAirshipPitch-v2": 560.4, "FlexAirshipGust-v2": 379.8,
+                     "FlexAirshipPitchSafe-v0": 560.9, "FlexAirshipGustSafe-v0": 395.5}
 
 # No TimeLimit is registered: the environments keep their own time limit (episode_seconds,
 # default EPISODE_STEPS steps; their last step carries the episode metrics) and report it as
@@ -31,6 +54,7 @@ for _id, (_cls, _task, _kw) in _TASK_IDS.items():
     if _id not in registry:
         register(id=_id, entry_point=f"airship_gym.envs.flex_airship:{_cls}",
                  vector_entry_point=f"airship_gym.envs.vector:{_task}_vector",
-                 max_episode_steps=None, kwargs=dict(_kw))
+                 max_episode_steps=None, reward_threshold=REWARD_THRESHOLDS.get(_id),
+                 kwargs=dict(_kw))
 
 __all__ = ["__version__"]

@@ -1,17 +1,22 @@
-"""The project's main job (``make demo``): train PPO on FlexAirship-v0, evaluate it against the
-classical controllers, write the comparison table and plots.
+"""The project's main job (``make demo``): train PPO on FlexAirshipPitch-v2, evaluate it against
+the classical controllers, print the normalised scores, write the comparison table and plots.
 
     python scripts/demo.py                      # ~5 min on 2 cores (first run: + compile)
     python scripts/demo.py --timesteps 1000000 --episodes 20
 
 Steps: (1) ``scripts/train.py`` trains PPO with ``configs/train/ppo.yml`` for
-``--timesteps`` steps (default 200,000, a short budget: the published baselines train
-500,000, README) on the native vector env, with a progress bar; (2) ``scripts/evaluate.py``
-runs the trained agent, the zero-action reference, the PID and both LQRs on the first
-``--episodes`` episodes of the fixed evaluation suite; (3) writes to ``--out``: the run folder
-``ppo/``, ``comparison.md`` (the table printed at the end), ``history.png`` (time histories of
-suite episode 0 of every policy) and ``learning_curve.png`` (the agent's evaluations during
-training).
+``--timesteps`` steps (default 200,000, rounded up to whole PPO rollouts of 4,096 steps; a
+short budget: the published baselines train 500,000, README) on the native vector env, with
+a progress bar; (2) ``scripts/evaluate.py`` runs the trained agent, the zero-action
+reference, the PID and both LQRs on the first ``--episodes`` episodes of the fixed evaluation
+suite and scores each (normalised: zero-action 0, LQR 1); (3) writes to ``--out``: the run
+folder ``ppo/``, ``comparison.md`` (the table printed at the end), ``history.png`` (time
+histories of suite episode 0 of every policy) and ``learning_curve.png`` (the agent's
+evaluations during training against the controllers' returns).
+
+The task: altitude changes of +-30 m at constant airspeed with elevator and thrust, the
+hull's bending load in the reward. Zero-action scores 0 and LQR 1 by construction; PID
+about 1.0 (README, "Results").
 """
 
 from __future__ import annotations
@@ -34,7 +39,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 class Args:
     """Command-line arguments (one per field)."""
 
-    env: str = "FlexAirship-v0"
+    env: str = "FlexAirshipPitch-v2"
     """registered environment id"""
     timesteps: int = 200_000
     """PPO training steps"""
@@ -59,16 +64,18 @@ def demo(args: Args) -> str:
         shutil.rmtree(out)
     out.mkdir(parents=True)
     t0 = time.perf_counter()
-    print(f"[1/3] training PPO on {args.env} for {args.timesteps:,} steps ...", flush=True)
     # ten evaluations over the run, but none more often than once per PPO rollout (the policy
     # changes only between rollouts: a short run, e.g. the test's 1,024 steps inside one
     # 4,096-step rollout, evaluated the same policy 42 times, 90 % of its time)
     cfg = train.load_config("ppo", args.env)
-    rollout = int(cfg.get("n_steps", 2048)) * int(cfg.get("n_envs", 1))   # SB3's default n_steps
+    rollout = train.rollout_steps("ppo", cfg)
+    steps = train.whole_rollouts(args.timesteps, rollout)
+    print(f"[1/3] training PPO on {args.env} for {steps:,} steps ({steps // rollout} rollouts "
+          f"of {rollout:,}) ...", flush=True)
     run = train.train(train.Args(algo="ppo", env=args.env, seed=args.seed,
-                                 timesteps=args.timesteps,
+                                 timesteps=steps,
                                  eval_freq=max(args.timesteps // 10, rollout),
-                                 checkpoint_freq=args.timesteps, out=str(out / "ppo"),
+                                 checkpoint_freq=steps, out=str(out / "ppo"),
                                  progress=args.progress))
     t1 = time.perf_counter()
     print(f"      trained in {t1 - t0:.0f} s", flush=True)
@@ -81,11 +88,23 @@ def demo(args: Args) -> str:
     if curve is not None:
         _plot_curve(curve, res, out / "learning_curve.png", args.env)
     table = (out / "comparison.md").read_text()
-    print(f"\n{args.env}, {args.episodes} suite episodes, PPO trained {args.timesteps:,} steps "
+    print(f"\n{args.env}, {args.episodes} suite episodes, PPO trained {steps:,} steps "
           f"({t1 - t0:.0f} s):\n\n{table}")
-    print(f"wrote {out}/comparison.md, history.png, learning_curve.png and the run folder "
-          f"{run.relative_to(out.parent) if run.is_relative_to(out.parent) else run}")
+    print("normalised score (zero-action 0, LQR 1, on the same episodes):")
+    for s in res:
+        name = "PPO (this run)" if s is res[0] else s["policy"]
+        print(f"  {name:<16} {s['normalised_score']:6.2f}")
+    shown = _shown(out)
+    print(f"wrote {shown}/comparison.md, {shown}/history.png, {shown}/learning_curve.png and "
+          f"the run folder {_shown(run)}")
     return table
+
+
+def _shown(path: Path) -> str:
+    """``path`` as the user can type it: relative to the working directory when inside it."""
+    path = Path(path).resolve()
+    cwd = Path.cwd().resolve()
+    return str(path.relative_to(cwd)) if path.is_relative_to(cwd) else str(path)
 
 
 def _plot_curve(curve, res, path, env_id):
@@ -94,17 +113,23 @@ def _plot_curve(curve, res, path, env_id):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(4.5, 2.8))
-    ax.plot(curve[0], curve[1], "o-", ms=3, label="PPO (evaluation during training)")
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(curve[0], curve[1], "o-", ms=4, lw=1.5, color="C0",
+            label="PPO (evaluation during training)")
     for k, s in enumerate(res[1:]):
-        ax.axhline(s["mean_return"], color=f"C{k + 1}", ls="--", lw=0.8, label=s["policy"])
-    ax.set_xlabel("training steps", fontsize=8)
-    ax.set_ylabel("evaluation return", fontsize=8)
-    ax.set_title(env_id, fontsize=8)
-    ax.tick_params(labelsize=7)
-    ax.legend(fontsize=6)
+        ax.axhline(s["mean_return"], color=f"C{k + 1}", ls="--", lw=1.0,
+                   label=f"{s['policy']} (suite mean)")
+    values = list(curve[1]) + [s["mean_return"] for s in res[1:]]
+    pad = 0.05 * (max(values) - min(values) or 1.0)
+    ax.set_ylim(min(values) - pad, max(values) + pad)
+    ax.set_xlabel("training steps", fontsize=10)
+    ax.set_ylabel("evaluation return", fontsize=10)
+    ax.set_title(f"{env_id}: PPO against the classical controllers", fontsize=10)
+    ax.tick_params(labelsize=9)
+    ax.legend(fontsize=8, loc="best")
+    ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
 
 

@@ -5,17 +5,19 @@ a comparison table and time-history plots.
     python scripts/evaluate.py --policy zero,pid,lqr,lqr_flex --env FlexAirship-v0 --out out/cmp
 
 ``--policy``: one or several (comma-separated) of ``zero``, ``pid``, ``lqr``, ``lqr_flex``
-(``agents/``), or the path of a saved Stable-Baselines3 model (``.zip``; PPO, SAC or TD3,
+(``agents/``), or the path of a saved Stable-Baselines3 model (``.zip``; PPO, SAC, TD3,
+TQC or CrossQ (PPO-Lagrangian saves a PPO model),
 actions deterministic; the ``vecnormalize.pkl`` beside it, if any, normalises the
 observations). Episodes use the suite's seeds ``SUITE_SEEDS`` (version ``SUITE_VERSION``):
 episode i of every policy meets the same start, commands and wind. ``--json`` prints one
-object with ``mean_return``, ``std_return``, ``mean_peak_load_ratio``,
-``structural_failures`` and the other means (several policies: ``{"env", "suite_version",
-"results": [one such object per policy]}``); otherwise a Markdown table with one row per
-policy. ``--out DIR`` writes, per policy, ``<name>/episodes.csv`` and ``<name>/summary.json``
-(directly in DIR for one policy), ``comparison.md`` and ``history.png``: the time histories
-of suite episode ``--plot_episode`` (commands and responses, actions, bending load) of every
-policy in one figure.
+object with ``mean_return``, ``std_return``, ``normalised_score`` (zero-action = 0, LQR = 1 on
+the same episodes), ``mean_episode_cost`` (and ``cost_budget`` on a constrained id),
+``mean_peak_load_ratio``, ``structural_failures`` and the other means (several policies:
+``{"env", "suite_version", "results": [one such object per policy]}``); otherwise a Markdown
+table with one row per policy. ``--out DIR`` writes, per policy, ``<name>/episodes.csv`` and
+``<name>/summary.json`` (directly in DIR for one policy), ``comparison.md`` and
+``history.png``: the time histories of suite episode ``--plot_episode`` (commands and
+responses, actions, bending load) of every policy in one figure.
 
 Model zips and ``vecnormalize.pkl`` are pickles, which run code when loaded: a model is loaded
 only from a run folder of ``scripts/train.py`` (its folder, or the one above for
@@ -27,6 +29,7 @@ and exits with status 2, before any policy runs.
 from __future__ import annotations
 
 import csv
+import functools
 import json
 import os
 import sys
@@ -49,6 +52,7 @@ from agents.controllers import make_policy  # noqa: E402
 from airship_gym.envs.tables import OBS_INDEX, OBS_SCALES  # noqa: E402
 
 SUITE_VERSION = 1
+NORMALISERS = ("zero", "lqr")      # the policies scored 0 and 1 by normalised_score
 SUITE_SEEDS = tuple(10_000 + i for i in range(100))     # episode i uses SUITE_SEEDS[i]
 
 
@@ -79,14 +83,21 @@ class _SB3Policy:
 
         check_trusted(path, trust_files)     # the zip and vecnormalize.pkl are pickles
         last = None
-        for cls in (sb3.PPO, sb3.SAC, sb3.TD3):
+        classes = [sb3.PPO, sb3.SAC, sb3.TD3]
+        try:
+            import sb3_contrib
+
+            classes += [sb3_contrib.TQC, sb3_contrib.CrossQ]
+        except ImportError:          # the [train] extra without sb3-contrib
+            pass
+        for cls in classes:
             try:
                 self.model = cls.load(path, device="cpu")
                 break
             except Exception as exc:      # not this algorithm's file: try the next
                 last = exc
         else:
-            raise ValueError(f"{path}: not a PPO, SAC or TD3 model ({last})")
+            raise ValueError(f"{path}: not a PPO, SAC, TD3, TQC or CrossQ model ({last})")
         p = Path(path)
         # run folders hold model.zip (final) and eval/best_model.zip: name them by the run
         self.name = p.stem if p.stem not in ("model", "best_model") else (
@@ -189,13 +200,42 @@ def evaluate(policy_spec: str, env_id: str, episodes: int, history_episode: int 
                "mean_peak_load_ratio": float(np.mean([r["peak_load_ratio"] for r in rows])),
                "structural_failures": int(sum(r["structural_failure"] for r in rows)),
                "mean_control_effort": float(np.mean([r["control_effort"] for r in rows])),
-               "mean_steps": float(np.mean([r["steps"] for r in rows]))}
+               "mean_steps": float(np.mean([r["steps"] for r in rows])),
+               "mean_episode_cost": float(np.mean([r["episode_cost"] for r in rows]))}
+    budget = env.unwrapped.cost_budget
+    if budget is not None:
+        summary["cost_budget"] = float(budget)
     for k in rows[0]:
         if k.startswith("rms_"):
             summary[f"mean_{k}"] = float(np.mean([r[k] for r in rows]))
     if history_episode is not None:
         summary["history"] = hist
+    summary["normalised_score"] = normalised_score(summary["mean_return"], env_id, episodes,
+                                                   summary["policy"])
     return summary, rows
+
+
+@functools.lru_cache(maxsize=32)
+def reference_returns(env_id: str, episodes: int) -> tuple[float, float]:
+    """(zero-action, LQR) mean returns on the first ``episodes`` suite episodes: the 0 and 1
+    of the normalised score (computed once per process)."""
+    out = []
+    for name in NORMALISERS:
+        policy = make_policy(name)
+        env = gym.make(env_id)
+        out.append(float(np.mean([run_episode(env, policy, s)["return"]
+                                  for s in SUITE_SEEDS[:episodes]])))
+        env.close()
+    return out[0], out[1]
+
+
+def normalised_score(mean_return: float, env_id: str, episodes: int, policy: str = "") -> float:
+    """(R - R_zero) / (R_lqr - R_zero) on the same suite episodes: zero-action = 0, LQR = 1
+    (exactly, for those two policies)."""
+    if policy in NORMALISERS:
+        return float(NORMALISERS.index(policy))
+    r0, r1 = reference_returns(env_id, episodes)
+    return float((mean_return - r0) / (r1 - r0))
 
 
 TABLE_COLUMNS = (("mean_return", "return", "{:.1f}"), ("mean_rms_airspeed_error",

@@ -1,22 +1,31 @@
-"""The published baseline results: tables and learning curves from run folders.
+"""The published baseline results: rliable statistics, tables and figures from run folders.
 
-    python scripts/results.py --runs runs/baselines --episodes 20 --out docs/results \
+    python scripts/results.py --runs runs/issue16 --episodes 20 --out docs/results \
         --readme README.md
+    python scripts/results.py --runs docs/results/runs ...   # the archived numbers, no models
 
 Reads every run folder ``<runs>/<env>/<algo>_s<seed>/`` (scripts/train.py or
 scripts/sweep.py), evaluates its final ``model.zip`` on the first ``--episodes`` episodes of
 the fixed evaluation suite (scripts/evaluate.py; cached per run in
-``suite_eval_v<version>_<episodes>.json``), evaluates the classical controllers (zero, PID,
-LQR on the rigid and on the flexible model) on the same episodes, and writes to ``--out``:
+``suite_eval_v<version>_<episodes>.json``; a folder with that cache and no model, as in the
+archive, is read from the cache), evaluates the classical controllers (zero, PID, LQR on the
+rigid and on the flexible model) on the same episodes, and writes to ``--out``:
 
-* ``results.md``: one table per task. Learned rows: mean +- std *over training seeds* of the
-  per-seed suite means (return; RMS errors, peak load and effort are means over seeds);
-  training steps, wall-clock time per run and the machine from the run's ``meta.json``.
-  Classical rows: mean +- std over the episodes.
+* ``results.md``: per task, the normalised score of every learner (zero-action = 0, LQR = 1
+  on the same episodes, per training seed) as the interquartile mean over the seeds with a
+  stratified-bootstrap 95 % confidence interval (rliable, Agarwal et al. 2021), the
+  probability of improvement over PID, the per-seed scores, the suite metrics, and the
+  compute (samples and wall-clock per run, the machine); on the constrained ids also the
+  episode cost against the budget, per seed. Classical rows: their suite means.
 * ``results.json``: every number of the tables, per run and per controller.
+* ``performance_profiles.png``: rliable's performance profiles (fraction of runs above each
+  normalised score) per task, with 95 % bands.
 * ``learning_curves.png``: mean evaluation return against training steps, mean and min-max
   band over the seeds, per task and algorithm, with the classical controllers' suite means as
   horizontal lines.
+* ``runs/<env>/<algo>_s<seed>/`` (with ``--archive``): the raw per-seed numbers of every run
+  (``meta.json``, ``config.json``, the suite evaluation, the evaluation log as JSON), from
+  which this script reproduces everything above without the models.
 
 ``--readme README.md`` replaces the part of that file between ``<!-- results:begin -->`` and
 ``<!-- results:end -->`` with ``results.md``, so the README's table is never typed by hand.
@@ -58,24 +67,34 @@ class Args:
     readme: str = ""
     """also put results.md into this file (README.md) between the results markers"""
     controllers: str = ",".join(CLASSICAL)
-    """classical controllers in the tables (comma-separated)"""
+    """classical controllers in the tables (comma-separated; zero, LQR and PID always)"""
+    archive: str = ""
+    """also copy every run's raw numbers (no model) to this folder (docs/results/runs)"""
 
 
-def find_runs(root: Path) -> dict:
-    """{env: {algo: [run folder, ...]}} of the finished runs (a model.zip) under root."""
+def _cache(run: Path, episodes: int) -> Path:
+    return run / f"suite_eval_v{evaluate.SUITE_VERSION}_{episodes}.json"
+
+
+def find_runs(root: Path, episodes: int) -> dict:
+    """{env: {algo: [run folder, ...]}} of the finished runs under root: a ``model.zip``, or
+    (archived) a suite evaluation of ``episodes`` episodes beside the ``meta.json``."""
     out: dict = {}
-    for model in sorted(root.glob("*/*/model.zip")):
-        run = model.parent
+    for meta in sorted(root.glob("*/*/meta.json")):
+        run = meta.parent
+        if not ((run / "model.zip").exists() or _cache(run, episodes).exists()):
+            continue
         algo = run.name.split("_s")[0]
         out.setdefault(run.parent.name, {}).setdefault(algo, []).append(run)
     return out
 
 
 def run_eval(run: Path, env_id: str, episodes: int) -> dict:
-    """Suite summary of a run's final model (cached in the run folder)."""
-    cache = run / f"suite_eval_v{evaluate.SUITE_VERSION}_{episodes}.json"
+    """Suite summary of a run's final model (cached in the run folder; an archived run has
+    only the cache)."""
+    cache = _cache(run, episodes)
     model = run / "model.zip"
-    if cache.exists() and cache.stat().st_mtime >= model.stat().st_mtime:
+    if cache.exists() and (not model.exists() or cache.stat().st_mtime >= model.stat().st_mtime):
         return json.loads(cache.read_text())
     s, _ = evaluate.evaluate(str(model), env_id, episodes)
     cache.write_text(json.dumps(s, indent=1))
@@ -83,12 +102,32 @@ def run_eval(run: Path, env_id: str, episodes: int) -> dict:
 
 
 def learning_curve(run: Path):
-    """(timesteps, mean evaluation return) of a run's EvalCallback log, or None."""
+    """(timesteps, mean evaluation return) of a run's EvalCallback log (``eval/
+    evaluations.npz``, or the archive's ``evaluations.json``), or None."""
     f = run / "eval" / "evaluations.npz"
-    if not f.exists():
-        return None
-    z = np.load(f)
-    return z["timesteps"], z["results"].mean(axis=1)
+    if f.exists():
+        z = np.load(f)
+        return z["timesteps"], z["results"].mean(axis=1)
+    j = run / "evaluations.json"
+    if j.exists():
+        d = json.loads(j.read_text())
+        return np.array(d["timesteps"]), np.array(d["mean_return"])
+    return None
+
+
+ARCHIVED = ("meta.json", "config.json")
+
+
+def archive_run(run: Path, dest: Path, episodes: int) -> None:
+    """Copy a run's raw numbers (no model, no pickle) to ``dest`` (module docstring)."""
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in ARCHIVED + (_cache(run, episodes).name,):
+        if (run / name).exists() and run != dest:
+            (dest / name).write_text((run / name).read_text())
+    c = learning_curve(run)
+    if c is not None:
+        (dest / "evaluations.json").write_text(json.dumps(
+            {"timesteps": [int(t) for t in c[0]], "mean_return": [float(r) for r in c[1]]}))
 
 
 def _metric_keys(summaries):
@@ -120,14 +159,106 @@ def aggregate(algo: str, runs: list[Path], evals: list[dict]) -> dict:
     return row
 
 
-def table(env_id: str, learned: list[dict], classical: list[dict]) -> str:
-    lines = [f"**{env_id}** ({classical[0]['episodes'] if classical else learned[0]['episodes']}"
-             f" suite episodes, suite v{evaluate.SUITE_VERSION})", "",
-             evaluate.comparison_table(learned + classical)]
-    notes = []
+BOOTSTRAP_REPS = 20000      # stratified-bootstrap resamples (rliable recommends >= 2000)
+CI = 0.95
+
+
+def normalised(mean_return: float, ref: dict) -> float:
+    """(R - R_zero) / (R_lqr - R_zero), the references on the same suite episodes."""
+    return (mean_return - ref["zero"]) / (ref["lqr"] - ref["zero"])
+
+
+def rliable_stats(scores: dict[str, np.ndarray], pid: float) -> dict:
+    """Per algorithm, from its (n_seeds,) normalised scores on one task: the IQM with its
+    stratified-bootstrap 95 % CI, and the probability of improvement over PID (PID's suite
+    score as its one run; P(X > Y) by the Mann-Whitney statistic, ties counted 1/2)."""
+    from rliable import library as rly
+    from rliable import metrics
+
+    mats = {a: np.asarray(v, float).reshape(-1, 1) for a, v in scores.items()}
+    point, ci = rly.get_interval_estimates(
+        mats, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=BOOTSTRAP_REPS,
+        confidence_interval_size=CI, random_state=np.random.RandomState(0))
+    out = {}
+    for a, m in mats.items():
+        poi = metrics.probability_of_improvement(m, np.array([[pid]]))
+        out[a] = {"iqm": float(point[a][0]), "ci_low": float(ci[a][0, 0]),
+                  "ci_high": float(ci[a][1, 0]), "p_improve_over_pid": float(poi),
+                  "n_seeds": int(m.shape[0])}
+    return out
+
+
+def plot_profiles(profiles: dict, path: Path) -> Path | None:
+    """rliable performance profiles per task (``profiles``: env -> {algo: scores})."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from rliable import library as rly
+    from rliable import plot_utils
+
+    ids = [e for e in profiles if profiles[e]]
+    if not ids:
+        return None
+    fig, axes = plt.subplots(1, len(ids), figsize=(4.6 * len(ids), 3.4), squeeze=False)
+    for ax, env_id in zip(axes[0], ids, strict=True):
+        mats = {a.upper(): np.asarray(v, float).reshape(-1, 1)
+                for a, v in sorted(profiles[env_id].items())}
+        hi = max(1.5, max(float(m.max()) for m in mats.values()) + 0.1)
+        lo = min(0.0, min(float(m.min()) for m in mats.values()) - 0.1)
+        tau = np.linspace(lo, hi, 121)
+        prof, prof_ci = rly.create_performance_profile(mats, tau, reps=2000)
+        plot_utils.plot_performance_profiles(
+            prof, tau, performance_profile_cis=prof_ci, ax=ax,
+            colors=dict(zip(mats, [f"C{i}" for i in range(len(mats))], strict=True)),
+            xlabel="normalised score (zero-action 0, LQR 1)", ylabel="fraction of runs > score",
+            labelsize="small", ticklabelsize="small")
+        ax.axvline(1.0, color="k", lw=0.8, ls="--")
+        ax.set_title(env_id, fontsize=9)
+        ax.legend(list(mats), fontsize=7, loc="lower left")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def table(env_id: str, learned: list[dict], classical: list[dict], stats: dict) -> str:
+    """One task's Markdown: the rliable row per learner, the classical rows, the compute."""
+    episodes = classical[0]["episodes"]
+    safe = any("cost_budget" in c for c in classical)
+    budget = classical[0].get("cost_budget")
+    head = (f"**{env_id}** ({episodes} suite episodes, suite v{evaluate.SUITE_VERSION}; "
+            "normalised score: zero-action 0, LQR 1" +
+            (f"; episode cost budget {budget:g}" if safe else "") + ")")
+    cols = ["policy", "normalised: IQM [95 % CI]", "P(> PID)", "per seed", "return",
+            "peak M/M_w", "wrinkled"] + (["episode cost"] if safe else []) + ["effort"]
+    lines = [head, "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for row in learned:
-        notes.append(f"{row['policy']}: {row['timesteps']:,} training steps per seed, "
-                     f"{row['train_minutes']:.1f} min wall-clock per run on {row['machine']}")
+        st = stats[row["algo"]]
+        per = ", ".join(f"{e['normalised_score']:.2f}" for e in row["per_seed"])
+        cells = [row["policy"], f"{st['iqm']:.2f} [{st['ci_low']:.2f}, {st['ci_high']:.2f}]",
+                 f"{st['p_improve_over_pid']:.2f}", per,
+                 f"{row['mean_return']:.1f} ± {row['std_return']:.1f}",
+                 f"{row['mean_peak_load_ratio']:.3f}", f"{row['structural_failures']:d}"]
+        if safe:
+            costs = [e["mean_episode_cost"] for e in row["per_seed"]]
+            within = sum(c <= budget for c in costs)
+            cells.append(f"{np.mean(costs):.3f} (per seed {', '.join(f'{c:.2f}' for c in costs)};"
+                         f" {within}/{len(costs)} within)")
+        cells.append(f"{row['mean_control_effort']:.3f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    for c in classical:
+        cells = [c["policy"], f"{c['normalised_score']:.2f}", "", "",
+                 f"{c['mean_return']:.1f} ± {c['std_return']:.1f}",
+                 f"{c['mean_peak_load_ratio']:.3f}", f"{c['structural_failures']:d}"]
+        if safe:
+            cells.append(f"{c['mean_episode_cost']:.3f}")
+        cells.append(f"{c['mean_control_effort']:.3f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    notes = [f"{row['policy']}: {row['timesteps']:,} training steps per seed, "
+             f"{row['train_minutes']:.1f} min wall-clock per run on {row['machine']}"
+             for row in learned]
     return "\n".join(lines) + "\n\n" + "\n".join(f"- {n}" for n in notes) + "\n"
 
 
@@ -138,7 +269,7 @@ def plot_curves(envs: dict, classical: dict, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     ids = list(envs)
-    fig, axes = plt.subplots(1, len(ids), figsize=(3.6 * len(ids), 2.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(ids), figsize=(4.6 * len(ids), 3.4), squeeze=False)
     for ax, env_id in zip(axes[0], ids, strict=True):
         for j, (algo, runs) in enumerate(sorted(envs[env_id].items())):
             curves = [c for c in (learning_curve(r) for r in runs) if c is not None]
@@ -153,14 +284,14 @@ def plot_curves(envs: dict, classical: dict, path: Path) -> Path:
                             lw=0)
         for k, s in enumerate(classical.get(env_id, [])):
             ax.axhline(s["mean_return"], color=f"C{k + 3}", lw=0.8, ls="--", label=s["policy"])
-        ax.set_title(env_id, fontsize=8)
-        ax.set_xlabel("training steps", fontsize=7)
-        ax.set_ylabel("evaluation return", fontsize=7)
-        ax.tick_params(labelsize=6)
-        ax.legend(fontsize=5.5, loc="lower right")
+        ax.set_title(env_id, fontsize=9)
+        ax.set_xlabel("training steps", fontsize=8)
+        ax.set_ylabel("evaluation return", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=6.5, loc="lower right")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
 
@@ -168,26 +299,48 @@ def plot_curves(envs: dict, classical: dict, path: Path) -> Path:
 def make_results(args: Args) -> str:
     root = Path(args.runs)
     root = root if root.is_absolute() else ROOT / root
-    envs = find_runs(root)
+    envs = find_runs(root, args.episodes)
     if not envs:
-        raise SystemExit(f"no finished runs (model.zip) under {root}")
+        raise SystemExit(f"no finished runs (model.zip or a suite evaluation) under {root}")
     ctrls = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    for needed in ("zero", "lqr", "pid"):
+        if needed not in ctrls:
+            ctrls.append(needed)          # the score's 0 and 1, and the PID comparison
     out = Path(args.out)
     out = out if out.is_absolute() else ROOT / out
     out.mkdir(parents=True, exist_ok=True)
-    parts, data, classical = [], {}, {}
-    for env_id in sorted(envs, key=lambda e: (e != "FlexAirship-v0", e)):
-        learned = []
+    parts, data, classical, profiles = [], {}, {}, {}
+    for env_id in sorted(envs, key=lambda e: ("Safe" in e, "Gust" not in e, e)):
+        classical[env_id] = [evaluate.evaluate(c, env_id, args.episodes)[0] for c in ctrls]
+        ref = {c["policy"]: c["mean_return"] for c in classical[env_id]}
+        learned, scores = [], {}
         for algo, runs in sorted(envs[env_id].items()):
             evals = [run_eval(r, env_id, args.episodes) for r in runs]
-            learned.append(aggregate(algo, runs, evals))
-        classical[env_id] = [evaluate.evaluate(c, env_id, args.episodes)[0] for c in ctrls]
-        parts.append(table(env_id, learned, classical[env_id]))
-        data[env_id] = {"learned": learned, "classical": classical[env_id]}
-    text = "\n".join(parts)
+            for e in evals:
+                e["normalised_score"] = normalised(e["mean_return"], ref)
+            row = aggregate(algo, runs, evals)
+            row["algo"] = algo
+            learned.append(row)
+            scores[algo] = [e["normalised_score"] for e in evals]
+            if args.archive:
+                for r in runs:
+                    archive_run(r, Path(args.archive) / env_id / r.name, args.episodes)
+        pid = normalised(ref["pid"], ref)
+        stats = rliable_stats(scores, pid)
+        profiles[env_id] = scores
+        parts.append(table(env_id, learned, classical[env_id], stats))
+        data[env_id] = {"learned": learned, "classical": classical[env_id], "rliable": stats,
+                        "normalisation": {"zero": ref["zero"], "lqr": ref["lqr"]}}
+    text = ("Normalised score per training seed = (R - R_zero) / (R_LQR - R_zero) on the same "
+            "suite episodes; IQM and its 95 % stratified-bootstrap CI over the seeds "
+            f"(rliable, {BOOTSTRAP_REPS} resamples); P(> PID): the probability that a seed "
+            "scores above PID (Mann-Whitney). Figures: `docs/results/performance_profiles.png`, "
+            "`docs/results/learning_curves.png`; raw per-seed numbers: "
+            "`docs/results/runs/`.\n\n" + "\n".join(parts))
     (out / "results.md").write_text(text)
     (out / "results.json").write_text(json.dumps(data, indent=1))
     plot_curves({e: envs[e] for e in data}, classical, out / "learning_curves.png")
+    plot_profiles(profiles, out / "performance_profiles.png")
     if args.readme:
         readme = Path(args.readme)
         s = readme.read_text()

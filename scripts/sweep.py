@@ -13,7 +13,9 @@ default Ray starts in this process, on this machine; ``--address`` connects to a
 cluster instead (the workers need this repository and its install at the same path). Grid
 trials land in ``<root>/<env>/<algo>_s<seed>/``, search trials in
 ``<root>/<env>/<algo>_s<seed>_t<trial>/`` (their sampled values in config.json); a folder that
-already holds a ``model.zip`` is skipped, so a sweep can be re-run to fill the gaps.
+already holds a ``model.zip`` is skipped and a grid folder with checkpoints but no
+``model.zip`` (a run cut short) is resumed from its latest checkpoint, so a sweep can be
+re-run to fill the gaps.
 ``scripts/results.py --runs <root>`` makes the tables and curves from the folders. Every trial
 reports ``eval_return`` (the mean return of each evaluation) to Tune; searches rank trials by
 its last value.
@@ -138,9 +140,11 @@ def trial_fn(cfg: dict) -> None:
         tune.report({"eval_return": float("nan"), "skipped": True})
         return
     sets = ",".join(f"{k}={_set_value(v)}" for k, v in hp.items())
+    # a folder with checkpoints but no model.zip is a run cut short: continue it
+    resume = str(out) if not trial and any(out.glob("checkpoints/model_*_steps.zip")) else ""
     args = train.Args(algo=cfg["algo"], env=cfg["env"], seed=int(cfg["seed"]),
                       timesteps=int(cfg["timesteps"]), n_envs=int(cfg["n_envs"]),
-                      eval_freq=int(cfg["eval_freq"]), out=str(out), set=sets)
+                      eval_freq=int(cfg["eval_freq"]), out=str(out), set=sets, resume=resume)
     last = {"eval_return": float("nan")}
 
     def after_eval(steps, mean_return):

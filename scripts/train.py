@@ -1,4 +1,5 @@
-"""Train PPO or SAC (Stable-Baselines3) on an airship_gym id, on the native vector env.
+"""Train PPO, SAC (Stable-Baselines3), TQC, CrossQ (sb3-contrib) or PPO-Lagrangian
+(``agents/lagrangian.py``) on an airship_gym id, on the native vector env.
 
     python scripts/train.py --algo ppo --env FlexAirshipPitch-v0 --seed 0 --timesteps 200000
 
@@ -12,8 +13,14 @@ reloaded for evaluation), an ``EvalCallback`` on a separate evaluation env (seed
 Every run folder (``runs/<env>/<algo>_s<seed>_<time>/`` or ``--out``) holds: ``config.json``
 (the resolved hyperparameters and arguments), ``airship.toml`` (the airship file used),
 ``meta.json`` (git hash, seed, command line, versions), ``model.zip``, ``vecnormalize.pkl``,
-``checkpoints/`` (with the VecNormalize statistics of each, and SAC's latest replay buffer),
-``eval/`` and ``tb/``. ``--resume DIR`` continues a run from its latest checkpoint, with that
+``checkpoints/`` (with the VecNormalize statistics of each, the off-policy learners' latest
+replay buffer and PPO-Lagrangian's multiplier, ``lagrange_<steps>_steps.json``),
+``eval/`` and ``tb/``.
+
+``ppo_lag`` trains PPO on ``(r - lambda cost) / (1 + lambda)`` with lambda learned from the
+episode cost against the id's ``cost_budget`` (``lambda_lr`` in the config; the constrained
+ids ``FlexAirshipPitchSafe-v0``, ``FlexAirshipGustSafe-v0``); the final multiplier is in
+``lagrange.json``. ``--resume DIR`` continues a run from its latest checkpoint, with that
 checkpoint's statistics and replay buffer.
 
 ``--set`` overrides hyperparameters, ``"key=value,key=value"``, split at the commas outside
@@ -51,7 +58,7 @@ class Args:
     """Command-line arguments (one per field)."""
 
     algo: str = "ppo"
-    """ppo or sac"""
+    """ppo, sac, tqc, crossq or ppo_lag"""
     env: str = "FlexAirshipPitch-v0"
     """registered environment id"""
     seed: int = 0
@@ -80,9 +87,33 @@ class Args:
     run code when loaded)"""
 
 
-ALGOS = ("ppo", "sac")
-OFF_POLICY = ("sac",)   # algorithms with a replay buffer (saved with the checkpoints)
-_RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs")
+ALGOS = ("ppo", "sac", "tqc", "crossq", "ppo_lag")
+OFF_POLICY = ("sac", "tqc", "crossq")   # with a replay buffer (saved with the checkpoints)
+_RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs", "lambda_lr")
+
+
+def rollout_steps(algo: str, cfg: dict) -> int:
+    """Environment steps per learner iteration: a PPO rollout (n_steps x n_envs; SB3's
+    default n_steps 2048), else one step of every airship (n_envs)."""
+    n = max(1, int(cfg.get("n_envs", 1)))
+    return int(cfg.get("n_steps", 2048)) * n if algo in ("ppo", "ppo_lag") else n
+
+
+def whole_rollouts(steps: int, rollout: int) -> int:
+    """``steps`` rounded up to whole iterations: SB3 finishes the iteration it is in, so a
+    count that is not a multiple ran past the request (and its progress bar past 100 %)."""
+    return -(-int(steps) // rollout) * rollout
+
+
+def algo_class(algo: str):
+    """The SB3 / sb3-contrib class of ``algo`` (PPO for ppo_lag)."""
+    import stable_baselines3 as sb3
+
+    if algo in ("tqc", "crossq"):
+        import sb3_contrib
+
+        return {"tqc": sb3_contrib.TQC, "crossq": sb3_contrib.CrossQ}[algo]
+    return {"ppo": sb3.PPO, "sac": sb3.SAC, "ppo_lag": sb3.PPO}[algo]
 
 
 def load_config(algo: str, env_id: str) -> dict:
@@ -208,6 +239,7 @@ def train(args: Args, after_eval=None) -> Path:
     if args.set:
         apply_set(cfg, args.set)
     env_kw, norm_kw, hp = zoo_settings(cfg)
+    budget = _cost_budget(args, env_kw) if args.algo == "ppo_lag" else None
     resume = Path(args.resume) if args.resume else None
     if resume:
         if not resume.is_dir():
@@ -255,6 +287,15 @@ def train(args: Args, after_eval=None) -> Path:
     ck = run / "checkpoints"
     last = max((_steps(p) for p in ck.glob("model_*_steps.zip")), default=None) \
         if resume else None
+    penalty = None
+    if args.algo == "ppo_lag":
+        from agents.lagrangian import CostPenalty, load_state
+
+        lam = load_state(ck / f"lagrange_{last}_steps.json") if last is not None else 0.0
+        venv = penalty = CostPenalty(venv, float(budget), lam)
+        # the same chain for the evaluations (EvalCallback syncs the VecNormalize statistics
+        # wrapper by wrapper), with lambda held at 0: they score the unpenalised reward
+        eval_env = CostPenalty(eval_env, float(budget), 0.0)
     if norm_kw is not None:
         # resume with the checkpoint's statistics (they match its model, also when the run
         # was interrupted before writing vecnormalize.pkl), else the final ones
@@ -267,7 +308,7 @@ def train(args: Args, after_eval=None) -> Path:
             venv = VecNormalize(venv, **{"gamma": float(cfg.get("gamma", 0.99)), **norm_kw})
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
                                 gamma=float(cfg.get("gamma", 0.99)))
-    cls = {"ppo": sb3.PPO, "sac": sb3.SAC}[args.algo]
+    cls = algo_class(args.algo)
     if last is not None:
         model = cls.load(ck / f"model_{last}_steps.zip", env=venv, device="cpu")
         done = model.num_timesteps
@@ -286,18 +327,25 @@ def train(args: Args, after_eval=None) -> Path:
         _Checkpoint(max(1, args.checkpoint_freq // n), str(run / "checkpoints"),
                     name_prefix="model", save_vecnormalize=True,
                     save_replay_buffer=args.algo in OFF_POLICY),
+        *_lagrange_callbacks(penalty, cfg, ck, args.checkpoint_freq // n),
         EvalCallback(eval_env, n_eval_episodes=args.eval_episodes,
                      eval_freq=max(1, args.eval_freq // n), log_path=str(run / "eval"),
                      best_model_save_path=str(run / "eval"), deterministic=True,
                      callback_after_eval=_AfterEval(after_eval) if after_eval else None),
     ]
-    remaining = max(0, int(cfg["n_timesteps"]) - done)
+    # whole iterations, so that the run (and the progress bar) ends at the count it shows
+    remaining = max(0, whole_rollouts(int(cfg["n_timesteps"]), rollout_steps(args.algo, cfg))
+                    - done)
     t0 = time.perf_counter()
     model.learn(remaining, callback=callbacks, progress_bar=args.progress,
                 reset_num_timesteps=last is None)
     model.save(run / "model.zip")
     if isinstance(venv, VecNormalize):
         venv.save(str(run / "vecnormalize.pkl"))
+    if penalty is not None:
+        from agents.lagrangian import LAMBDA_FILE, save_state
+
+        save_state(run / LAMBDA_FILE, penalty, model.num_timesteps)
     # wall-clock time of training (summed over resumed segments) for the results table
     # (a folder resumed with --trust_files may have none; it gets none of train.py's fields)
     meta = json.loads((run / "meta.json").read_text()) if (run / "meta.json").exists() else {}
@@ -328,6 +376,47 @@ def _Checkpoint(*args, **kwargs):
             return out
 
     return Checkpoint(*args, **kwargs)
+
+
+def _cost_budget(args: Args, env_kw: dict) -> float:
+    """PPO-Lagrangian's episode cost budget: env_kwargs' ``cost_budget``, else the id's
+    registration kwarg (ConfigError without either)."""
+    import gymnasium as gym
+    from _safety import ConfigError
+
+    import airship_gym  # noqa: F401  (registers the ids)
+
+    try:
+        spec = gym.spec(args.env)
+    except gym.error.Error as exc:
+        raise ConfigError(f"unknown environment id {args.env!r} ({exc})") from None
+    budget = env_kw.get("cost_budget", spec.kwargs.get("cost_budget"))
+    if budget is None:
+        raise ConfigError(f"ppo_lag needs a constrained id (a cost_budget); {args.env} has "
+                          "none: use FlexAirshipPitchSafe-v0 or FlexAirshipGustSafe-v0, or set "
+                          "env_kwargs cost_budget")
+    return float(budget)
+
+
+def _lagrange_callbacks(penalty, cfg: dict, ck: Path, save_every: int) -> list:
+    """PPO-Lagrangian's multiplier update and its checkpoints (none without a penalty)."""
+    if penalty is None:
+        return []
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from agents.lagrangian import LagrangeUpdate, save_state
+
+    class SaveLambda(BaseCallback):
+        """lambda beside each model checkpoint (``lagrange_<steps>_steps.json``)."""
+
+        def _on_step(self) -> bool:
+            if self.n_calls % max(1, save_every) == 0:
+                ck.mkdir(parents=True, exist_ok=True)
+                save_state(ck / f"lagrange_{self.num_timesteps}_steps.json", penalty,
+                           self.num_timesteps)
+            return True
+
+    return [LagrangeUpdate(penalty, lr=float(cfg.get("lambda_lr", 0.05))), SaveLambda()]
 
 
 def _AfterEval(fn):

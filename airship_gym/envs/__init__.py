@@ -4,17 +4,23 @@ and rendering (matplotlib, imported only when rendering)."""
 from airship_gym.envs.flex_airship import (
     FlexAirshipEnv,
     FlexAirshipGustEnv,
+    FlexAirshipGustSafeEnv,
     FlexAirshipHeadingEnv,
     FlexAirshipPitchEnv,
+    FlexAirshipPitchSafeEnv,
     FlexAirshipSpeedEnv,
 )
 from airship_gym.envs.vector import FlexAirshipVectorEnv
 
 __all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
-           "FlexAirshipSpeedEnv", "FlexAirshipGustEnv", "FlexAirshipVectorEnv", "ENV_IDS",
-           "LEGACY_ENV_IDS"]
+           "FlexAirshipSpeedEnv", "FlexAirshipGustEnv", "FlexAirshipPitchSafeEnv",
+           "FlexAirshipGustSafeEnv", "FlexAirshipVectorEnv", "ENV_IDS", "SAFE_ENV_IDS",
+           "V1_ENV_IDS", "LEGACY_ENV_IDS"]
 
-# the current ids (issue 14 physics) and the v0 ids of the published baselines
-ENV_IDS = ("FlexAirship-v1", "FlexAirshipPitch-v1", "FlexAirshipHeading-v1",
-           "FlexAirshipSpeed-v1", "FlexAirshipGust-v1")
-LEGACY_ENV_IDS = tuple(i.replace("-v1", "-v0") for i in ENV_IDS)
+# the current ids (issue 14 physics, issue 16 reward), the constrained ids, the v1 ids
+# (issue 14 physics, the v1 reward) and the v0 ids of the first published baselines
+ENV_IDS = ("FlexAirship-v2", "FlexAirshipPitch-v2", "FlexAirshipHeading-v2",
+           "FlexAirshipSpeed-v2", "FlexAirshipGust-v2")
+SAFE_ENV_IDS = ("FlexAirshipPitchSafe-v0", "FlexAirshipGustSafe-v0")
+V1_ENV_IDS = tuple(i.replace("-v2", "-v1") for i in ENV_IDS)
+LEGACY_ENV_IDS = tuple(i.replace("-v2", "-v0") for i in ENV_IDS)

@@ -24,7 +24,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from airship_gym.envs.tasks import DEFAULT_REWARD_WEIGHTS, DOMAIN_RANDOMISATION
+from airship_gym.envs.tasks import (
+    DEFAULT_REWARD_WEIGHTS,
+    DOMAIN_RANDOMISATION,
+    REWARD_VERSION,
+    REWARD_VERSIONS,
+)
 from airship_gym.model.constants import TERMS
 
 __all__ = ["EnvConfig", "VARIANTS", "ELASTIC_OBS", "MAX_EPISODE_STEPS", "DEFAULT_EPISODE_SECONDS",
@@ -42,6 +47,7 @@ MAX_SENSORS = 64                # [bound] fewer than the load stations of any me
 MAX_CONTROL_RATE = 1000.0       # [bound] Hz; the physics step is at most dt = 1 ms here anyway
 MAX_WIND = 40.0                 # [E] m/s steady wind: above any airship's airspeed envelope
 MAX_W20 = 30.0                  # [E] m/s: above MIL-F-8785C "severe" (W20 = 45 kt = 23 m/s)
+MAX_COST_BUDGET = 1.0e6         # [bound] above any episode's cost (<= 1 a step, 10^6 steps)
 
 
 def _is_real(v) -> bool:
@@ -123,6 +129,8 @@ class EnvConfig:
     episode_seconds: float | None = None
     max_episode_steps: int | None = None
     reward_weights: Mapping[str, float] = field(default_factory=dict)
+    reward_version: int = REWARD_VERSION
+    cost_budget: float | None = None
     elastic_obs: str = "bending"
     n_sensors: int = 4
     load_limit: float = 0.7
@@ -168,6 +176,17 @@ class EnvConfig:
             k: _real(f"reward_weights[{k!r}]", v)
             for k, v in _known_items("reward_weights", d.get("reward_weights") or {},
                                      DEFAULT_REWARD_WEIGHTS, "reward term")}
+        rv = d.get("reward_version", REWARD_VERSION)
+        if not isinstance(rv, numbers.Integral) or isinstance(rv, bool):
+            raise TypeError(f"reward_version must be one of {sorted(REWARD_VERSIONS)}, got "
+                            f"{type(rv).__name__} {rv!r}")
+        if int(rv) not in REWARD_VERSIONS:
+            raise ValueError(f"reward_version must be one of {sorted(REWARD_VERSIONS)}, got "
+                             f"{rv!r}")
+        out["reward_version"] = int(rv)
+        cb = d.get("cost_budget")
+        out["cost_budget"] = None if cb is None else _real("cost_budget", cb, 0.0,
+                                                           MAX_COST_BUDGET)
         out["elastic_obs"] = _choice("elastic_obs", d.get("elastic_obs", "bending"), ELASTIC_OBS)
         out["n_sensors"] = _int("n_sensors", d.get("n_sensors", 4), 1, MAX_SENSORS)
         out["load_limit"] = _real("load_limit", d.get("load_limit", 0.7), 0.0, 1.0, lo_open=True)

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import functools
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,12 +44,14 @@ from airship_gym.envs.tables import (
     Status,
     Variant,
     physical_to_action,
+    sensor_indices,
 )
 from airship_gym.envs.tasks import (
     CHANNELS,
     DEFAULT_REWARD_WEIGHTS,
     DOMAIN_RANDOMISATION,
     REWARD_TERMS,
+    REWARD_VERSIONS,
     TASKS,
     TRACK_SCALES,
     TRACKED,
@@ -69,7 +72,7 @@ from airship_gym.wind import (
 )
 
 __all__ = ["AirshipCore", "ELASTIC_OBS", "OBS_SCALES", "START_ALTITUDE", "START_SPEEDS",
-           "STATUS"]
+           "STATUS", "RESET_OPTIONS", "START_SPEED_RANGE", "COMMAND_LIMITS"]
 
 # STATUS (kernels.measure's status codes -> info['termination']) and OBS_SCALES live in
 # envs/tables.py with the observation table; re-exported here for older imports
@@ -85,6 +88,16 @@ ENVELOPE = {"roll": math.radians(45.0), "pitch": math.radians(30.0), "airspeed":
 # the wind fades in over the first seconds of an episode (half cosine): the episode starts
 # from the calm-air trim, and a step into full turbulence would be a sharp-edged gust
 WIND_FADE_IN = 5.0   # s
+# reset(options=...): the keys, and the ranges they are checked against [E]: start speeds
+# of the level trims the model finds (checked 10-32 m/s, tests/envs/test_api.py); commanded
+# changes within the envelope (an airspeed change of 15 m/s, the altitude band, a half turn)
+RESET_OPTIONS = {"airspeed": "start airspeed [m/s]",
+                 "heading": "start heading [deg]",
+                 "command": "commanded changes {quantity: change} over the tracked quantities "
+                            "(airspeed m/s, altitude m, heading deg)",
+                 "wind_seed": "seed of the episode's wind (turbulence and gust) alone"}
+START_SPEED_RANGE = (10.0, 32.0)
+COMMAND_LIMITS = {"airspeed": 15.0, "altitude": 300.0, "heading": 180.0}
 
 
 @dataclass(frozen=True)
@@ -162,6 +175,15 @@ def _entry_point(dispatcher, *args):
     return dispatcher.overloads[sig].entry_point
 
 
+def _option_real(name, v, lo, hi) -> float:
+    if not isinstance(v, numbers.Real) or isinstance(v, bool):
+        raise TypeError(f"options[{name!r}] must be a number, got {type(v).__name__} {v!r}")
+    x = float(v)
+    if not (math.isfinite(x) and lo <= x <= hi):
+        raise ValueError(f"options[{name!r}] must be in {lo:g}..{hi:g}, got {v!r}")
+    return x
+
+
 def _wrap(a):
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
@@ -197,10 +219,16 @@ class AirshipCore:
         self.sim = Simulator(c0, dt=cfg.dt, control_dt=1.0 / cfg.control_rate)
         self.c0 = c0
         self.T = self.sim.control_dt
-        w = dict(DEFAULT_REWARD_WEIGHTS)
+        rv = REWARD_VERSIONS[cfg.reward_version]
+        self.reward_version = cfg.reward_version
+        self.reward_form = rv
+        w = dict(DEFAULT_REWARD_WEIGHTS, **rv["weights"])
         w["load"] = self.task.load_weight
         w.update(cfg.reward_weights)
         self.weights = w
+        # the constrained tasks' episode cost budget (None: not a constrained task)
+        self.cost_budget = (self.task.cost_budget if cfg.cost_budget is None
+                            else cfg.cost_budget)
         self.elastic_obs = elastic_obs
         self.load_limit = cfg.load_limit
         self.steady = SteadyWind(cfg.wind_ned)
@@ -236,9 +264,8 @@ class AirshipCore:
         self.tracked = np.array([q in self.task.tracked for q in TRACKED])
         self.track_scale = np.array([TRACK_SCALES[q] for q in TRACKED])
         # sensor stations for the "bending" observation: evenly spread over the load stations
-        k = np.linspace(0, self.loads.eps.size - 1, int(n_sensors) + 2)[1:-1].round().astype(int)
-        self.sensor_idx = k.astype(np.int64)
-        self.sensor_eps = self.loads.eps[k]
+        self.sensor_idx = sensor_indices(self.loads.eps.size, n_sensors)
+        self.sensor_eps = self.loads.eps[self.sensor_idx]
         # modal-observation scales: q_i at which mode i alone reaches M_w somewhere; rates
         # scaled by the vacuum frequency sqrt(K_ii / M33_ii)
         qref = 1.0 / np.max(np.abs(self.loads.EI_psi2) / self.loads.M_w, axis=1)
@@ -271,6 +298,36 @@ class AirshipCore:
             names += [f"q{i + 1}" for i in range(2 * self.N)]
             names += [f"q{i + 1}_dot" for i in range(2 * self.N)]
         return names
+
+    def obs_entries(self) -> list[dict]:
+        """Every observation entry in order: name, unit, scale (the divisor), meaning, and
+        the bounds of the observation box (``tables.OBS_TABLE``, then the elastic entries of
+        ``elastic_obs``, which are unbounded: a wrinkling step's loads exceed M_w)."""
+        out = [{"name": e.name, "unit": e.unit, "scale": e.divisor, "meaning": e.meaning,
+                "low": -e.bound, "high": e.bound} for e in OBS_TABLE]
+        inf = math.inf
+        for name in self.obs_names[len(OBS_TABLE):]:
+            if name.startswith("bending_"):
+                plane, at = name.split("_")[1:]
+                m = "M_y" if plane == "vertical" else "M_z"
+                out.append({"name": name, "unit": "N m", "scale": "M_w(x)",
+                            "meaning": f"{m} / M_w at x = {at} from the nose ({plane} plane)",
+                            "low": -inf, "high": inf})
+            else:
+                i = int(name[1:].split("_")[0]) - 1
+                rate = name.endswith("_dot")
+                scale = float(self.qd_ref[i] if rate else self.q_ref[i])
+                out.append({"name": name, "unit": "1/s" if rate else "1", "scale": scale,
+                            "meaning": (f"modal rate qdot_{i + 1} / (q_ref omega)" if rate
+                                        else f"modal coordinate q_{i + 1} / q_ref"),
+                            "low": -inf, "high": inf})
+        return out
+
+    def obs_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high) float32 of the observation box (:meth:`obs_entries`)."""
+        e = self.obs_entries()
+        return (np.array([d["low"] for d in e], np.float32),
+                np.array([d["high"] for d in e], np.float32))
 
     def _alloc(self):
         B = self.num
@@ -317,7 +374,11 @@ class AirshipCore:
             limits=self.limits, lag=self.lag, rate_step=self.rate_step,
             EI_psi2=self.loads.EI_psi2, M_w=self.loads.M_w, track_scale=self.track_scale,
             tracked=self._tracked_f, weights=self._weights,
-            failure_floor=float(failure_floor(self.weights)), load_limit=float(self.load_limit),
+            failure_floor=float(failure_floor(self.weights)),
+            failure_fixed=self.reward_form["failure"] == "fixed",
+            effort_trim=1.0 if self.reward_form["effort_from_trim"] else 0.0,
+            load_free=float(self.reward_form["load_threshold"]),
+            load_limit=float(self.load_limit),
             envelope=self._envelope, sensor_idx=self.sensor_idx,
             elastic_mode=self._elastic_mode, q_ref=self.q_ref, qd_ref=self.qd_ref,
             obs_div=self._obs_div)
@@ -360,12 +421,51 @@ class AirshipCore:
                 self._trims[key] = tr
         return tr
 
-    def reset_rows(self, rows, rngs):
-        """Start new episodes in ``rows``, drawing from ``rngs`` (one Generator per row)."""
-        for b, rng in zip(rows, rngs, strict=True):
-            self._reset_row(int(b), rng)
+    def reset_options(self, options) -> dict:
+        """``reset(options=...)`` checked (:data:`RESET_OPTIONS`): a dict of the known keys,
+        each of the right type and range, else a ``TypeError``/``ValueError`` naming it."""
+        if options is None:
+            return {}
+        if not isinstance(options, dict):
+            raise TypeError(f"options must be a dict (keys {sorted(RESET_OPTIONS)}) or None, "
+                            f"got {type(options).__name__} {options!r}")
+        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; known: {sorted(RESET_OPTIONS)}")
+        out = {}
+        lo, hi = START_SPEED_RANGE
+        if options.get("airspeed") is not None:
+            out["airspeed"] = _option_real("airspeed", options["airspeed"], lo, hi)
+        if options.get("heading") is not None:
+            out["heading"] = _option_real("heading", options["heading"], -180.0, 180.0)
+        cmd = options.get("command")
+        if cmd is not None:
+            if not isinstance(cmd, dict):
+                raise TypeError(f"options['command'] must be a dict of commanded changes over "
+                                f"{list(self.task.tracked)}, got {type(cmd).__name__} {cmd!r}")
+            bad = sorted(set(cmd) - set(self.task.tracked))
+            if bad:
+                raise ValueError(f"options['command']: {bad} not tracked by the "
+                                 f"{self.task.name!r} task (tracks {list(self.task.tracked)})")
+            out["command"] = {q: _option_real(f"command[{q!r}]", v, -COMMAND_LIMITS[q],
+                                              COMMAND_LIMITS[q]) for q, v in cmd.items()}
+        ws = options.get("wind_seed")
+        if ws is not None:
+            if not isinstance(ws, numbers.Integral) or isinstance(ws, bool) or ws < 0:
+                raise ValueError(f"options['wind_seed'] must be a non-negative int, got {ws!r}")
+            out["wind_seed"] = int(ws)
+        return out
 
-    def _reset_row(self, b, rng):
+    def reset_rows(self, rows, rngs, options=None):
+        """Start new episodes in ``rows``, drawing from ``rngs`` (one Generator per row);
+        ``options`` (checked by :meth:`reset_options`) fix the start airspeed and heading,
+        the commanded changes and the wind's seed of every row reset."""
+        opts = self.reset_options(options)
+        for b, rng in zip(rows, rngs, strict=True):
+            self._reset_row(int(b), rng, opts)
+
+    def _reset_row(self, b, rng, opts=None):
+        opts = opts or {}
         c = self.c0
         dr = self.dr
         w20 = self.w20
@@ -380,8 +480,13 @@ class AirshipCore:
                 self.PK = np.tile(self.c0.pk, (self.num, 1))
                 self._records()
             self.PK[b] = c.pk
+        # the draws are made whatever the options, so that the options change only what they
+        # name (the row's random stream is the same up to the wind)
         V0 = float(START_SPEEDS[rng.integers(len(START_SPEEDS))])
         psi0 = float(rng.uniform(-np.pi, np.pi))
+        V0 = opts.get("airspeed", V0)
+        if "heading" in opts:
+            psi0 = math.radians(opts["heading"])
         tr = self._trim(c, V0)
         phi, theta, _ = euler_from_quat(tr.x[3:7])
         x = tr.x.copy()
@@ -401,10 +506,14 @@ class AirshipCore:
             r = self.task.command.get(q, 0.0)
             if r:
                 d[i] = rng.uniform(-r, r)
+            if q in opts.get("command", {}):
+                d[i] = opts["command"][q]
         d[2] = math.radians(d[2])
         self.start[b] = (V0, START_ALTITUDE, psi0)
         self.cmd[b] = (V0 + d[0], START_ALTITUDE + d[1], _wrap(psi0 + d[2]))
-        self.fields[b] = episode_wind(rng, psi0, START_ALTITUDE, self.steady, w20, self.gust)
+        wind_rng = (np.random.default_rng(opts["wind_seed"]) if "wind_seed" in opts else rng)
+        self.fields[b] = episode_wind(wind_rng, psi0, START_ALTITUDE, self.steady, w20,
+                                      self.gust)
         self.k[b] = 0
         self.status[b] = Status.RUNNING
         self.done[b] = False

@@ -22,22 +22,32 @@ from airship_gym.envs.config import episode_steps
 from airship_gym.envs.core import (
     ENVELOPE,
     START_ALTITUDE,
+    START_SPEED_RANGE,
     START_SPEEDS,
     AirshipCore,
 )
 from airship_gym.envs.metrics import METRIC_NOT_DEFINED
-from airship_gym.envs.tables import CHANNEL_UNITS, FAILURES, OBS_TABLE, STATUS, NamedSpaces
+from airship_gym.envs.tables import (
+    CHANNEL_UNITS,
+    FAILURES,
+    OBS_TABLE,
+    STATUS,
+    NamedSpaces,
+    sensor_indices,
+)
 from airship_gym.envs.tasks import (
     CHANNELS,
     DEFAULT_REWARD_WEIGHTS,
     DOMAIN_RANDOMISATION,
+    LOAD_THRESHOLD,
     REWARD_TERMS,
+    REWARD_VERSION,
     TASKS,
-    failure_floor,
 )
 
 __all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
-           "FlexAirshipSpeedEnv", "FlexAirshipGustEnv", "RENDER_FPS"]
+           "FlexAirshipSpeedEnv", "FlexAirshipGustEnv", "FlexAirshipPitchSafeEnv",
+           "FlexAirshipGustSafeEnv", "RENDER_FPS"]
 
 RENDER_FPS = 10
 
@@ -65,7 +75,21 @@ def _shipped():
     lags = (f"surfaces {a.surface_time_constant:g} s, {a.surface_rate_deg_s:g} deg/s; thrust "
             f"{a.thrust_time_constant:g} s, {a.thrust_rate:g} N/s; vector\n    "
             f"{a.vector_time_constant:g} s, {a.vector_rate_deg_s:g} deg/s")
-    return ranges, lags
+    return ranges, lags, ship.structure.internal_pressure
+
+
+@functools.lru_cache(maxsize=1)
+def _sensor_stations():
+    """The default bending-sensor stations of the shipped file (the core's rule: n_sensors
+    evenly spread over the load stations), for the docstrings."""
+    from airship_gym.model.geometry import Geometry
+    from airship_gym.model.loads import bending_loads
+    from airship_gym.model.structure import beam_modes, mass_cloud
+    from airship_gym.params.io import load_airship
+
+    geom = Geometry(load_airship("skyship500"))
+    eps = bending_loads(geom, beam_modes(geom, mass_cloud(geom), 2)).eps
+    return eps[sensor_indices(eps.size, 4)]
 
 
 def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
@@ -77,7 +101,7 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
                 "fins, controls, thrust), stepped by RK4 (dt = 0.01 s) at 10 Hz\n    control.\n"]
     rows = ["    | Num | Action | Physical range (the shipped Skyship-500 file) |",
             "    |---|---|---|"]
-    ranges, lags = _shipped()
+    ranges, lags, _ = _shipped()
     for i, ch in enumerate(ch for ch in CHANNELS if ch in task.actions):
         rows.append(f"    | {i} | {_ACTION_DOC[ch]} [{CHANNEL_UNITS[ch]}] | {ranges[ch]} |")
     held = [ch for ch in CHANNELS if ch not in task.actions]
@@ -88,22 +112,57 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
            f"{lags})"
            + (f"; {', '.join(held)} held at trim.\n" if held else ".\n"), *rows, ""]
     obs = ["    ## Observation Space\n",
-           "    ``Box(-inf, inf, (n,), float32)``, each entry scaled to O(1):\n",
-           "    | Num | Observation | Scaling |", "    |---|---|---|"]
+           "    ``Box(low, high, (n,), float32)``, each entry a quantity divided by its scale "
+           "(O(1) in flight);\n    finite bounds where the quantity is bounded (wrapped "
+           "angles, Euler angles, actuator\n    positions), +-inf elsewhere. The names are "
+           "``env.unwrapped.obs_names``, the full table\n    (name, unit, scale, bounds) "
+           "``env.unwrapped.obs_table``. With the defaults (``elastic_obs=\"bending\"``,\n"
+           "    ``n_sensors=4``, the shipped file):\n",
+           "    | Num | Name | Observation | Bound |", "    |---|---|---|---|"]
     for i, e in enumerate(OBS_TABLE):
-        obs.append(f"    | {i} | {e.name} | {e.scaling} |")
-    obs += [f"    | {len(OBS_TABLE)}.. | elastic (``elastic_obs``): ``bending`` (default): "
-            "M_y / M_w, then M_z / M_w at ``n_sensors`` stations; ``modal``: q_i / q_ref,i and "
-            "qdot_i / (q_ref,i omega_i); ``none``: nothing | see README |", ""]
+        bound = "inf" if e.limit is None else f"{e.bound:.4g}"
+        obs.append(f"    | {i} | {e.name} | {e.scaling} | +-{bound} |")
+    sensors = _sensor_stations()
+    n0 = len(OBS_TABLE)
+    for j, plane in enumerate(("vertical", "lateral")):
+        for k, x in enumerate(sensors):
+            m = "M_y" if plane == "vertical" else "M_z"
+            obs.append(f"    | {n0 + j * len(sensors) + k} | bending_{plane}_{x:.1f}m | "
+                       f"{m} / M_w at x = {x:.1f} m from the nose | +-inf |")
+    obs += ["", "    ``elastic_obs=\"modal\"``: q1..q2N / q_ref (q_ref: the q at which the "
+            "mode alone reaches M_w),\n    then q1_dot..q2N_dot / (q_ref omega); "
+            "``\"none\"``: the 15 flight entries only.\n"]
     w = dict(DEFAULT_REWARD_WEIGHTS, load=task.load_weight)
     tracked = ", ".join(task.tracked)
-    floor = failure_floor(w, REWARD_TERMS)
-    terms = [f"    * ``{t.name}`` = " + t.formula.format(w=w[t.name], tracked=tracked, floor=floor)
-             for t in REWARD_TERMS]
+    r0 = LOAD_THRESHOLD
+    terms = [f"    * ``{t.name}`` = " + t.formula.format(w=w[t.name], tracked=tracked, r0=r0,
+                                                      r1=1.0 - r0)
+             for t in REWARD_TERMS if not (task.safe and t.name == "load")]
     rew = ["    ## Rewards\n",
-           "    A sum of named terms, each also in ``info['reward_<term>']``:\n",
+           "    A sum of named terms, each also in ``info['reward_<term>']`` (the reward "
+           f"version {REWARD_VERSION},\n    ``reward_version``):\n",
            *[line + (";" if i < len(terms) - 1 else ".\n") for i, line in enumerate(terms)],
-           "    ``info['cost']`` = max(0, M_b / M_w - load_limit) for safe RL.\n"]
+           "    A flying step at trim earns the tracking term and pays nothing else, so an "
+           "early end\n    forfeits reward. Per-step range: "
+           f"[-{0.05 * 4 + 0.05 * 4 + (0 if task.safe else w['load']):g}, 1] while flying "
+           f"(worst effort, rate{'' if task.safe else ' and load'}); "
+           f"-{w['failure']:g} more on a failure ending.\n"
+           + ("    The load term is out of this task's reward: it is the cost.\n"
+              if task.safe else "")]
+    cost = ["    ## Cost\n",
+            "    ``info['cost']`` = max(0, M_b / M_w - load_limit) per step (``load_limit`` = "
+            "0.7 by default),\n    M_b the resultant bending moment at the most loaded hull "
+            "station and M_w = pi p R^3 / 2\n    the moment at which the envelope wrinkles "
+            f"(p = {_shipped()[2]:g} Pa the internal pressure, [E] in\n    the shipped file, "
+            "an estimate for the type); the episode's sum is ``info['episode_cost']``\n"
+            "    at the end. "
+            + (f"Episode cost budget: ``cost_budget`` = {task.cost_budget:g} (the "
+               "registration's kwarg,\n    ``env.unwrapped.cost_budget``); "
+               "``airship_gym.envs.safe.SafetyGymnasiumStep`` gives the\n    "
+               "Safety-Gymnasium six-tuple step (obs, reward, cost, terminated, truncated, "
+               "info).\n" if task.safe else
+               "The constrained ids (``FlexAirshipPitchSafe-v0``, ``FlexAirshipGustSafe-v0``) "
+               "take the load\n    out of the reward and give a budget.\n")]
     cmd = ", ".join(f"{q} +-{r:g} {'m/s' if q == 'airspeed' else 'm' if q == 'altitude' else 'deg'}"
                     for q, r in task.command.items() if r) or "none (hold the initial values)"
     wind = []
@@ -118,7 +177,13 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
              f"altitude {START_ALTITUDE:g} m, heading uniform. Commanded changes: {cmd}.\n"
              + (f"    Wind: {'; '.join(wind)}; all wind fades in over the first 5 s.\n"
                 if wind else "    Calm air unless "
-                "``wind_ned`` / ``turbulence_w20`` / ``gust`` say otherwise.\n")]
+                "``wind_ned`` / ``turbulence_w20`` / ``gust`` say otherwise.\n"),
+             "    ``reset(seed=..., options={...})`` fixes what would be drawn: ``airspeed`` "
+             f"(start, {START_SPEED_RANGE[0]:g}-{START_SPEED_RANGE[1]:g}\n    m/s), "
+             "``heading`` (start, deg), ``command`` (a dict of commanded changes over the\n"
+             f"    tracked quantities: {tracked}; m/s, m, deg) and ``wind_seed`` (the "
+             "episode's wind\n    alone; the same seed, the same turbulence and gust). "
+             "Unknown keys or values out of\n    range raise ``ValueError``.\n"]
     end = ["    ## Episode End\n",
            "    ``terminated``: structural failure (M_b / M_w >= 1 anywhere, "
            "``info['termination'] = 'wrinkling'``),\n"
@@ -140,7 +205,12 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    | ship | \"skyship500\" | airship file (shipped name or path) |",
             "    | control_rate | 10.0 | Hz |", "    | dt | 0.01 | RK4 step [s] |",
             "    | episode_seconds | 60.0 | time limit [s] (or make's max_episode_steps) |",
-            "    | reward_weights | None | overrides of tracking, effort, rate, load |",
+            "    | reward_weights | None | overrides of tracking, effort, rate, load, failure |",
+            f"    | reward_version | {REWARD_VERSION} | 2 (this version) or 1 (the -v1 and -v0 "
+            "ids' reward) |",
+            "    | cost_budget | "
+            + (f"{task.cost_budget:g}" if task.safe else "None")
+            + " | episode cost budget (``env.unwrapped.cost_budget``; read by safe-RL code) |",
             "    | elastic_obs | \"bending\" | \"bending\", \"modal\" or \"none\" |",
             "    | n_sensors | 4 | bending sensor stations |",
             "    | load_limit | 0.7 | M_b / M_w above which cost accrues |",
@@ -152,20 +222,38 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    | domain_randomisation | False | True or a dict of ranges: "
             + ", ".join(f"{k} {v[0]:g}-{v[1]:g}" for k, v in DOMAIN_RANDOMISATION.items())
             + " |", "    | render_mode | None | \"rgb_array\" or \"human\" |", ""]
+    learn = ["    ## Learning\n",
+             "    ``spec.reward_threshold`` (\"solved\") is LQR's mean return on the "
+             "evaluation suite\n    (``scripts/evaluate.py``) where LQR flies the task. "
+             "What the baselines reach at which\n    sample budget, with the compute: "
+             "README, \"Results\" (``docs/results/``).\n"]
+    if task.safe:
+        hist = ["    ## Version History\n",
+                "    * v0: initial version (issue 16): the task's flights with the v2 reward "
+                "less its load\n      term, the load as the cost, the v1 physics.\n"]
+        return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs,
+                          *rew, *cost, *start, *end, *learn, *args, *hist])
     hist = ["    ## Version History\n",
+            "    * v2: the reward of issue 16 (``reward_version=2``): effort measured from "
+            "the trim\n      positions, the load term a hinge above "
+            f"{LOAD_THRESHOLD:g} M_w (zero at every trim load), the failure\n      term a "
+            "fixed penalty of 10. The v1 physics.\n",
             "    * v1: fins' added mass in M_rr (Li & Nahon's approach, [7]), the joint\n"
             "      hull and mass calibration of issue 14 (``skyship500.toml``) and the gust\n"
-            "      strip load along the hull.\n",
+            "      strip load along the hull. The v1 reward (``reward_version=1``): "
+            "-0.05 mean(a^2),\n      -(M_b / M_w)^2 from zero (~0.11 a step at trim), "
+            "and on a failure ending the rest\n      of the episode at the worst "
+            "flying-step reward (up to -750).\n",
             "    * v0: initial version (airship_gym 0.1): the same code with\n"
             "      ``ship=\"skyship500_v0\"``, ``terms={\"gust\": False}`` (stand-in hull,\n"
             "      mass-only fit, no fin added mass); the published baselines.\n"]
-    return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs, *rew,
-                      *start, *end, *args, *hist])
+    return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs, *rew, *cost,
+                      *start, *end, *learn, *args, *hist])
 
 
 class FlexAirshipEnv(NamedSpaces, gym.Env):
     TASK = "full"
-    ID = "FlexAirship-v1"
+    ID = "FlexAirship-v2"
     SUMMARY = ("Track commanded changes of airspeed, altitude and heading with elevator, rudder, "
                "thrust and thrust vectoring, while keeping the hull's bending loads low.")
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": RENDER_FPS}
@@ -178,7 +266,8 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
         self.core = AirshipCore(1, self.TASK, **kwargs)
         n_obs = len(self.core.obs_names)
         self.action_space = spaces.Box(-1.0, 1.0, (self.core.n_act,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
+        low, high = self.core.obs_bounds()
+        self.observation_space = spaces.Box(low, high, (n_obs,), np.float32)
         self._renderer = None
         self._rows = np.array([0])
         self._spec = None
@@ -211,6 +300,12 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
                 self._spec.max_episode_steps = self.core.max_steps
 
     @property
+    def cost_budget(self) -> float | None:
+        """The episode cost budget (``cost_budget`` kwarg; None outside the constrained
+        tasks): safe-RL code keeps the mean of ``info['episode_cost']`` below it."""
+        return self.core.cost_budget
+
+    @property
     def max_episode_steps(self) -> int:
         """The episode length in control steps (truncation after this many steps)."""
         return self.core.max_steps
@@ -222,7 +317,7 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         self._follow_time_limit()
         super().reset(seed=seed)
-        self.core.reset_rows(self._rows, [self.np_random])
+        self.core.reset_rows(self._rows, [self.np_random], options)
         if self.render_mode == "human":
             self.render()
         return self.core.observe(self._rows)[0], self._reset_info()
@@ -252,8 +347,9 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode")
             return None
-        from airship_gym.envs.render import Renderer
+        from airship_gym.envs.render import Renderer, require_matplotlib
 
+        require_matplotlib()
         if self._renderer is None:
             self._renderer = Renderer(self.core, human=self.render_mode == "human")
         return self._renderer.draw(0)
@@ -288,31 +384,47 @@ def _time_limits_around(env: gym.Env) -> list[int]:
 
 class FlexAirshipPitchEnv(FlexAirshipEnv):
     TASK = "pitch"
-    ID = "FlexAirshipPitch-v1"
+    ID = "FlexAirshipPitch-v2"
     SUMMARY = ("Track a commanded altitude change and hold airspeed with elevator and thrust "
                "(longitudinal plane only), keeping bending loads low.")
 
 
 class FlexAirshipHeadingEnv(FlexAirshipEnv):
     TASK = "heading"
-    ID = "FlexAirshipHeading-v1"
+    ID = "FlexAirshipHeading-v2"
     SUMMARY = ("Turn to a commanded heading with the rudder alone (elevator and thrust held "
                "at trim), keeping bending loads low.")
 
 
 class FlexAirshipSpeedEnv(FlexAirshipEnv):
     TASK = "speed"
-    ID = "FlexAirshipSpeed-v1"
+    ID = "FlexAirshipSpeed-v2"
     SUMMARY = "Track a commanded airspeed change with thrust alone (surfaces held at trim)."
 
 
 class FlexAirshipGustEnv(FlexAirshipEnv):
     TASK = "gust"
-    ID = "FlexAirshipGust-v1"
+    ID = "FlexAirshipGust-v2"
     SUMMARY = ("Hold airspeed, altitude and heading through Dryden turbulence and a discrete "
                "gust while minimising hull bending (gust-load alleviation).")
 
 
+class FlexAirshipPitchSafeEnv(FlexAirshipEnv):
+    TASK = "pitch_safe"
+    ID = "FlexAirshipPitchSafe-v0"
+    SUMMARY = ("Track a commanded altitude change and hold airspeed with elevator and thrust, "
+               "with the hull's bending load a constraint (a per-step cost and an episode "
+               "budget), not a reward term.")
+
+
+class FlexAirshipGustSafeEnv(FlexAirshipEnv):
+    TASK = "gust_safe"
+    ID = "FlexAirshipGustSafe-v0"
+    SUMMARY = ("Hold airspeed, altitude and heading through Dryden turbulence and a discrete "
+               "gust, with the hull's bending load a constraint (a per-step cost and an "
+               "episode budget), not a reward term.")
+
+
 for _cls in (FlexAirshipEnv, FlexAirshipPitchEnv, FlexAirshipHeadingEnv, FlexAirshipSpeedEnv,
-             FlexAirshipGustEnv):
+             FlexAirshipGustEnv, FlexAirshipPitchSafeEnv, FlexAirshipGustSafeEnv):
     _cls.__doc__ = _docstring(_cls.__name__, _cls.ID, _cls.TASK, _cls.SUMMARY)

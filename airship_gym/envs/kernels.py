@@ -69,7 +69,10 @@ class EnvParams(NamedTuple):
     track_scale: np.ndarray   # (3,) tracking scales (airspeed, altitude, heading)
     tracked: np.ndarray       # (3,) 1.0 where the task tracks the quantity
     weights: np.ndarray       # (n_terms,) reward weights, tasks.REWARD_TERMS order
-    failure_floor: float      # tasks.failure_floor: the worst reward of a flying step
+    failure_floor: float      # tasks.failure_floor: the worst reward of a flying step (v1)
+    failure_fixed: bool       # the failure term: -weight (v2) or the v1 rest-of-episode form
+    effort_trim: float        # 1.0: effort measured from the trim positions (v2), 0.0: from 0
+    load_free: float          # the load term's threshold r0 (tasks.REWARD_VERSIONS)
     load_limit: float         # the cost's threshold on M_b / M_w
     envelope: np.ndarray      # (6,) |phi|, |theta| limits, airspeed range, h0, altitude band
     sensor_idx: np.ndarray    # (m,) int64 load stations of the bending observation
@@ -290,12 +293,13 @@ def _reward(P, S, b, a, e, best):
     a_prev = S.a_prev
     for j in range(na):
         aj = min(1.0, max(-1.0, a[b, j]))
-        ef += aj * aj
+        dt_ = aj - P.effort_trim * S.trim_a[b, P.active[j]]   # v1: aj - 0.0, exactly aj
+        ef += dt_ * dt_
         d = aj - a_prev[b, j]
         rt += d * d
         a_prev[b, j] = aj
     s = StepInputs((e[0] / scale[0], e[1] / scale[1], e[2] / scale[2]), P.tracked, ef, rt,
-                   na, best)
+                   na, best, P.load_free)
     total = step_terms(P.weights, s, S.terms, b)
     c_ = max(0.0, best - P.load_limit)
     S.cost[b] = c_
@@ -311,7 +315,7 @@ def _status(P, S, b, best, vair, h, phi, theta):
     wrinkling (ratio >= 1), outside the envelope (|phi| > envelope[0], |theta| >
     envelope[1], airspeed outside envelope[2:4], |h - envelope[4]| > envelope[5]), time limit
     (k >= max_steps, none of the others), else running. A failure ending adds the failure
-    term: the rest of the episode at the worst flying-step reward."""
+    term: -weight (v2), or (v1) the rest of the episode at the worst flying-step reward."""
     env = P.envelope
     k = S.k[b]
     if not S.ok[b]:
@@ -328,7 +332,11 @@ def _status(P, S, b, best, vair, h, phi, theta):
     S.status[b] = s
     S.terms[b, FAILURE] = 0.0
     if S_DIVERGED <= s <= S_ENVELOPE:          # the failure endings (tables.Status)
-        S.terms[b, FAILURE] = -P.weights[FAILURE] * max(0, P.max_steps - k) * P.failure_floor
+        if P.failure_fixed:
+            S.terms[b, FAILURE] = -P.weights[FAILURE]
+        else:
+            S.terms[b, FAILURE] = (-P.weights[FAILURE] * max(0, P.max_steps - k)
+                                   * P.failure_floor)
         S.reward[b] += S.terms[b, FAILURE]
     S.done[b] = s != S_RUNNING
 

@@ -13,9 +13,22 @@ import math
 
 import numpy as np
 
-__all__ = ["Renderer"]
+__all__ = ["Renderer", "require_matplotlib", "RENDER_HINT"]
 
 WIDTH, HEIGHT, DPI = 640, 480, 100
+RENDER_HINT = ('rendering needs matplotlib: pip install "airship_gym[render]" (matplotlib; '
+               "moviepy too, for gymnasium's RecordVideo)")
+
+
+def require_matplotlib() -> None:
+    """Raise Gymnasium's ``DependencyNotInstalled`` with the install hint when matplotlib
+    cannot be imported (the environments render through it)."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as exc:
+        from gymnasium.error import DependencyNotInstalled
+
+        raise DependencyNotInstalled(f"{RENDER_HINT} ({exc})") from exc
 
 
 class Renderer:

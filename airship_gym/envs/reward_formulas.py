@@ -27,10 +27,12 @@ class StepInputs(NamedTuple):
 
     err: tuple            # (3,) tracking errors over their scales (tasks.TRACK_SCALES)
     tracked: np.ndarray   # (3,) 1.0 where the task tracks the quantity (tasks.TRACKED order)
-    effort: float         # sum over the action columns of a_j^2 (a clipped to [-1, 1])
+    effort: float         # sum over the action columns of (a_j - a_trim_j)^2 (a clipped to
+    #                       [-1, 1]; a_trim = 0 under the v1 reward)
     rate: float           # sum over the action columns of (a_j - a_prev_j)^2
     n_act: int            # action columns
     load: float           # M_b / M_w at the most loaded hull station
+    load_free: float      # r0: the load term's threshold (tasks.REWARD_VERSIONS; v1: 0)
 
 
 @njit(cache=True, inline="always")
@@ -47,7 +49,7 @@ def tracking(w, s):
 
 @njit(cache=True, inline="always")
 def effort(w, s):
-    """-w * mean(a^2), in [-w, 0]."""
+    """-w * mean((a - a_trim)^2), in [-4 w, 0] (v1, a_trim = 0: [-w, 0])."""
     return -w * s.effort / s.n_act
 
 
@@ -59,5 +61,8 @@ def rate(w, s):
 
 @njit(cache=True, inline="always")
 def load(w, s):
-    """-w * (M_b / M_w)^2, in [-w, 0] while the hull flies (M_b < M_w)."""
-    return -w * s.load * s.load
+    """-w * h^2, h = max(0, M_b / M_w - r0) / (1 - r0): zero up to the threshold r0, -w at
+    wrinkling (M_b = M_w); in [-w, 0] while the hull flies. With r0 = 0 (v1) exactly
+    -w * (M_b / M_w)^2 (the loads are >= 0, and x / 1.0 is x)."""
+    h = max(0.0, s.load - s.load_free) / (1.0 - s.load_free)
+    return -w * h * h

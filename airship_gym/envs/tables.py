@@ -17,7 +17,7 @@ from enum import IntEnum
 import numpy as np
 
 __all__ = ["Variant", "Status", "STATUS", "FAILURES", "NamedSpaces", "OBS_SCALES", "ObsEntry",
-           "OBS_TABLE", "OBS_INDEX", "N_FLIGHT_OBS", "obs_index", "CHANNEL_UNITS",
+           "OBS_TABLE", "OBS_INDEX", "N_FLIGHT_OBS", "obs_index", "sensor_indices", "CHANNEL_UNITS",
            "thrust_from_action", "thrust_to_action", "action_to_physical", "physical_to_action"]
 
 
@@ -66,40 +66,68 @@ OBS_SCALES = {"airspeed_error": 5.0, "altitude_error": 50.0, "heading_error": ma
 @dataclass(frozen=True)
 class ObsEntry:
     """One observation entry: ``name``, the ``OBS_SCALES`` key it is divided by (None for
-    the actuator positions, which are in action units) and its meaning."""
+    the actuator positions, which are in action units), its meaning, and ``limit``: the
+    largest magnitude the quantity can take before scaling (None: unbounded), which gives the
+    observation box its finite bounds."""
 
     name: str
     scale: str | None
     meaning: str
+    limit: float | None = None
+
+    @property
+    def unit(self) -> str:
+        """The unit of the quantity before scaling ('' for action units)."""
+        return "" if self.scale is None else _UNITS[self.scale]
+
+    @property
+    def divisor(self) -> float:
+        """What the quantity is divided by (1 for the actuator positions)."""
+        return 1.0 if self.scale is None else OBS_SCALES[self.scale]
+
+    @property
+    def bound(self) -> float:
+        """The bound of the scaled entry in the observation box (inf where unbounded), with
+        a relative margin of 1e-6 for the rounding of the compiled arithmetic."""
+        if self.limit is None:
+            return math.inf
+        return self.limit / self.divisor * (1.0 + 1e-6)
 
     @property
     def scaling(self) -> str:
         """How the entry is scaled, for the docs."""
         if self.scale is None:
             return self.meaning
-        unit = {"airspeed_error": "m/s", "altitude_error": "m", "heading_error": "rad",
-                "u": "m/s", "v": "m/s", "w": "m/s", "rate": "rad/s", "angle": "rad"}[self.scale]
+        unit = _UNITS[self.scale]
         value = OBS_SCALES[self.scale]
         return f"{self.meaning} / {'pi' if value == math.pi else f'{value:g}'} {unit}"
 
 
-# the flight part of the observation, in the order kernels.measure writes it
+_UNITS = {"airspeed_error": "m/s", "altitude_error": "m", "heading_error": "rad", "u": "m/s",
+          "v": "m/s", "w": "m/s", "rate": "rad/s", "angle": "rad"}
+
+# the flight part of the observation, in the order kernels.measure writes it. Limits: the
+# heading error is wrapped to [-pi, pi); phi = atan2(..) lies in [-pi, pi] and theta =
+# asin(..) in [-pi/2, pi/2] (the episode ends beyond the envelope, 45 and 30 deg, but the
+# last observation may lie past it); an actuator position is a convex combination of
+# positions within +-1 action units (first-order lag, rate limit). The speeds, rates and
+# errors have no bound short of a divergence (the episode ends there, not the quantity).
 OBS_TABLE = (
     ObsEntry("airspeed_error", "airspeed_error", "(V - V_cmd)"),
     ObsEntry("altitude_error", "altitude_error", "(h - h_cmd)"),
-    ObsEntry("heading_error", "heading_error", "wrap(psi - psi_cmd)"),
+    ObsEntry("heading_error", "heading_error", "wrap(psi - psi_cmd)", math.pi),
     ObsEntry("u", "u", "body u"),
     ObsEntry("v", "v", "body v"),
     ObsEntry("w", "w", "body w"),
     ObsEntry("p", "rate", "roll rate"),
     ObsEntry("q", "rate", "pitch rate"),
     ObsEntry("r", "rate", "yaw rate"),
-    ObsEntry("roll", "angle", "phi"),
-    ObsEntry("pitch", "angle", "theta"),
-    ObsEntry("elevator", None, "actual elevator position, action units"),
-    ObsEntry("rudder", None, "actual rudder position, action units"),
-    ObsEntry("thrust", None, "actual thrust per propulsor, action units"),
-    ObsEntry("vector", None, "actual thrust-vector angle, action units"),
+    ObsEntry("roll", "angle", "phi", math.pi),
+    ObsEntry("pitch", "angle", "theta", math.pi / 2),
+    ObsEntry("elevator", None, "actual elevator position, action units", 1.0),
+    ObsEntry("rudder", None, "actual rudder position, action units", 1.0),
+    ObsEntry("thrust", None, "actual thrust per propulsor, action units", 1.0),
+    ObsEntry("vector", None, "actual thrust-vector angle, action units", 1.0),
 )
 OBS_INDEX = {e.name: i for i, e in enumerate(OBS_TABLE)}
 N_FLIGHT_OBS = len(OBS_TABLE)       # the elastic entries (``elastic_obs``) start here
@@ -111,6 +139,13 @@ def obs_index(*names: str) -> tuple[int, ...]:
         return tuple(OBS_INDEX[n] for n in names)
     except KeyError as e:
         raise KeyError(f"no observation entry {e.args[0]!r}; known: {list(OBS_INDEX)}") from None
+
+
+def sensor_indices(n_stations: int, n_sensors: int) -> np.ndarray:
+    """The load stations (int64 indices) of the ``bending`` observation: ``n_sensors``
+    evenly spread over ``n_stations``, the two ends left out."""
+    k = np.linspace(0, n_stations - 1, int(n_sensors) + 2)[1:-1].round().astype(int)
+    return k.astype(np.int64)
 
 
 # unit of each actuator channel (envs.tasks.CHANNELS order) for the docs
@@ -157,6 +192,12 @@ class NamedSpaces:
         """The name of each observation entry (``OBS_TABLE``, then the elastic entries of
         ``elastic_obs``)."""
         return tuple(self.core.obs_names)
+
+    @property
+    def obs_table(self) -> tuple[dict, ...]:
+        """Every observation entry: its ``name``, ``unit`` and ``scale`` (the observation is
+        the quantity divided by ``scale``), ``meaning`` and box bounds ``low``/``high``."""
+        return tuple(self.core.obs_entries())
 
     @property
     def action_names(self) -> tuple[str, ...]:

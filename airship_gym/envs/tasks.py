@@ -9,8 +9,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from airship_gym import SAFE_COST_BUDGETS
+
 __all__ = ["CHANNELS", "TRACKED", "Task", "TASKS", "RewardTerm", "REWARD_TERMS",
-           "failure_floor", "render_reward_kernel", "DEFAULT_REWARD_WEIGHTS", "TRACK_SCALES",
+           "failure_floor", "render_reward_kernel", "REWARD_VERSION",
+           "REWARD_VERSIONS", "LOAD_THRESHOLD", "DEFAULT_REWARD_WEIGHTS", "TRACK_SCALES",
            "DOMAIN_RANDOMISATION"]
 
 # actuator channels of the physics input (state.py): elevator, rudder, thrust (both
@@ -27,9 +30,9 @@ class RewardTerm:
     ``{tracked}`` the task's tracked quantities, ``{floor}`` the worst flying-step reward).
 
     A per-step term names its compiled formula ``fn`` in :mod:`airship_gym.envs.reward_formulas`
-    and its ``worst`` value per unit weight (the largest penalty it can give on a flying step,
-    for the failure term's floor). The one term without ``fn`` is the ending term (failure),
-    which ``kernels._status`` writes on a failure ending."""
+    and its ``worst`` value per unit weight under the v1 reward (the largest penalty it can
+    give on a flying step, for the v1 failure term's floor). The one term without ``fn`` is
+    the ending term (failure), which ``kernels._status`` writes on a failure ending."""
 
     name: str
     weight: float
@@ -42,23 +45,42 @@ class RewardTerm:
 # Adding a per-step term: its formula in envs/reward_formulas.py, its row here, then
 # ``python -m airship_gym.generate --write`` (writes envs/reward_kernel.py, which the kernel
 # calls; tests/envs/test_rewards.py checks it is up to date and adds a dummy term).
+# Weights and formulas are those of the current reward (REWARD_VERSION); REWARD_VERSIONS
+# says how the earlier one differs.
 REWARD_TERMS = (
     # mean over tracked channels of exp(-(e / scale)^2), in [0, 1]
     RewardTerm("tracking", 1.0, "{w:g} * mean over ({tracked}) of exp(-(e / s)^2), "
                                 "s = 1 m/s, 5 m, 5 deg", fn="tracking", worst=0.0),
-    # a the action in [-1, 1]
-    RewardTerm("effort", 0.05, "-{w:g} * mean(a^2)", fn="effort", worst=1.0),
+    # a the action in [-1, 1], a_trim the trim positions in action units (v1: a_trim = 0)
+    RewardTerm("effort", 0.05, "-{w:g} * mean((a - a_trim)^2)", fn="effort", worst=1.0),
     RewardTerm("rate", 0.05, "-{w:g} * mean((a - a_prev)^2)", fn="rate", worst=4.0),
-    RewardTerm("load", 1.0, "-{w:g} * (M_b / M_w)^2 at the most loaded hull station",
-               fn="load", worst=1.0),
-    # on a failure ending (wrinkling, envelope, divergence): - weight x the steps left x the
-    # worst reward of a flying step (sum of worst x weight of the terms above), so that
-    # ending an episode early never pays better than flying on (without it, a negative
-    # per-step reward - the static bending alone costs ~0.18 - taught PPO to crash the airship)
-    RewardTerm("failure", 1.0, "-{w:g} * steps left * {floor:g} (the worst reward of a flying "
-                               "step), only on a ``terminated``\n      step, so that ending an "
-                               "episode early never pays better than flying on"),
+    # a hinge above the load threshold r0 (v1: r0 = 0, the plain (M_b / M_w)^2)
+    RewardTerm("load", 1.0, "-{w:g} * (max(0, M_b / M_w - {r0:g}) / {r1:g})^2 at the most "
+                            "loaded hull station", fn="load", worst=1.0),
+    # v2: a fixed penalty on a failure ending (wrinkling, envelope, divergence), the size of
+    # ten steps of perfect tracking. v1: - weight x the steps left x the worst reward of a
+    # flying step (up to -750 in one step), needed there because the v1 load term charged
+    # ~0.1-0.18 a step for the static trim load alone and crashing paid
+    RewardTerm("failure", 10.0, "-{w:g} on a failure ending (``terminated``), else 0"),
 )
+
+# The reward versions. v2 (the -v2 task ids and the safe ids): a flying step at trim earns
+# tracking >= 0 and pays nothing else (effort measured from the trim positions, the load term
+# a hinge above LOAD_THRESHOLD, which every trim load stays below), so ending an episode
+# early forfeits positive reward (the MuJoCo way) and the failure term is an ordinary-size
+# penalty. v1 (the -v0 and -v1 ids): effort from a = 0, load (M_b / M_w)^2 from zero, and
+# the failure term the rest of the episode at the worst flying-step reward.
+# [E] LOAD_THRESHOLD = 0.5: above the static trim load of every start speed (0.33-0.35 of
+# M_w at 18-28 m/s, v1 physics, the file's gondola), with room for gentle manoeuvres; below
+# the cost's load_limit 0.7.
+LOAD_THRESHOLD = 0.5
+REWARD_VERSION = 2
+REWARD_VERSIONS = {
+    2: {"load_threshold": LOAD_THRESHOLD, "effort_from_trim": True, "failure": "fixed",
+        "weights": {}},
+    1: {"load_threshold": 0.0, "effort_from_trim": False, "failure": "rest_of_episode",
+        "weights": {"failure": 1.0}},
+}
 
 
 def failure_floor(weights: dict[str, float], terms=REWARD_TERMS) -> float:
@@ -130,7 +152,10 @@ class Task:
             per episode (m/s, m, deg); 0 means hold the initial value.
         turbulence_w20: W20 [m/s] of Dryden turbulence (0: none).
         gust: whether a discrete (1 - cos) gust is met in each episode.
-        load_weight: the task's weight of the load term (overrides the default 1.0).
+        load_weight: the task's weight of the load term (overrides the default 1.0); 0 in the
+            constrained (safe) tasks, where the load is the cost.
+        cost_budget: the episode cost budget of a constrained task (None: not one); the
+            registration passes it as the ``cost_budget`` kwarg.
     """
 
     name: str
@@ -140,6 +165,12 @@ class Task:
     turbulence_w20: float = 0.0
     gust: bool = False
     load_weight: float = 1.0
+    cost_budget: float | None = None
+
+    @property
+    def safe(self) -> bool:
+        """A constrained task: the load is a cost with a budget, not a reward term."""
+        return self.cost_budget is not None
 
 
 TASKS = {
@@ -156,4 +187,15 @@ TASKS = {
     "gust": Task("gust", ("elevator", "rudder", "thrust"), ("airspeed", "altitude", "heading"),
                  {"airspeed": 0.0, "altitude": 0.0, "heading": 0.0},
                  turbulence_w20=7.72, gust=True, load_weight=3.0),
+    # the constrained (safe-RL) tasks: the same flights, the load out of the reward and in
+    # info["cost"] (max(0, M_b / M_w - load_limit) per step), with an episode cost budget
+    # (airship_gym.SAFE_COST_BUDGETS, from the reference controllers' costs on the suite)
+    "pitch_safe": Task("pitch_safe", ("elevator", "thrust"), ("airspeed", "altitude"),
+                       {"airspeed": 0.0, "altitude": 30.0}, load_weight=0.0,
+                       cost_budget=SAFE_COST_BUDGETS["pitch_safe"]),
+    "gust_safe": Task("gust_safe", ("elevator", "rudder", "thrust"),
+                      ("airspeed", "altitude", "heading"),
+                      {"airspeed": 0.0, "altitude": 0.0, "heading": 0.0},
+                      turbulence_w20=7.72, gust=True, load_weight=0.0,
+                      cost_budget=SAFE_COST_BUDGETS["gust_safe"]),
 }

@@ -62,7 +62,8 @@ class FlexAirshipVectorEnv(NamedSpaces, VectorEnv):
                                 **kwargs)
         n_obs = len(self.core.obs_names)
         self.single_action_space = spaces.Box(-1.0, 1.0, (self.core.n_act,), np.float32)
-        self.single_observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
+        low, high = self.core.obs_bounds()
+        self.single_observation_space = spaces.Box(low, high, (n_obs,), np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
@@ -100,7 +101,7 @@ class FlexAirshipVectorEnv(NamedSpaces, VectorEnv):
                                       or s < 0):
                     raise ValueError(f"seeds must be non-negative ints or None, got {s!r}")
             self._rngs = [seeding.np_random(None if s is None else int(s))[0] for s in seeds]
-        self.core.reset_rows(self._all, self._rngs)
+        self.core.reset_rows(self._all, self._rngs, options)
         self._pending[:] = False
         return self.core.observe(), self._reset_info(self._all)
 
@@ -167,8 +168,9 @@ class FlexAirshipVectorEnv(NamedSpaces, VectorEnv):
     def render(self):
         if self.render_mode is None:
             return None
-        from airship_gym.envs.render import Renderer
+        from airship_gym.envs.render import Renderer, require_matplotlib
 
+        require_matplotlib()
         if self._renderer is None:
             self._renderer = Renderer(self.core, human=False)
         return tuple(self._renderer.draw(i) for i in range(self.num_envs))
@@ -193,3 +195,5 @@ pitch_vector = _vector_entry("pitch")
 heading_vector = _vector_entry("heading")
 speed_vector = _vector_entry("speed")
 gust_vector = _vector_entry("gust")
+pitch_safe_vector = _vector_entry("pitch_safe")
+gust_safe_vector = _vector_entry("gust_safe")

@@ -18,3 +18,13 @@ FlexAirshipPitch-v0: *ppo_default
 FlexAirshipHeading-v0: *ppo_default
 FlexAirshipSpeed-v0: *ppo_default
 FlexAirshipGust-v0: *ppo_default
+# the v2 ids (issue 16 reward): the same starting point
+FlexAirship-v2: *ppo_default
+FlexAirshipPitch-v2: *ppo_default
+FlexAirshipHeading-v2: *ppo_default
+FlexAirshipSpeed-v2: *ppo_default
+FlexAirshipGust-v2: *ppo_default
+# PPO on the constrained ids ignores the cost (it is not in their reward): the unconstrained
+# reference of the PPO-Lagrangian rows
+FlexAirshipPitchSafe-v0: *ppo_default
+FlexAirshipGustSafe-v0: *ppo_default

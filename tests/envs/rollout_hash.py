@@ -70,9 +70,11 @@ def vector_env_hash(env_id: str = "FlexAirship-v1") -> str:
 
 def all_hashes() -> dict[str, str]:
     import airship_gym  # noqa: F401  (registers the ids)
-    from airship_gym.envs import ENV_IDS
+    from airship_gym.envs import V1_ENV_IDS
 
-    out = {i: single_env_hash(i) for i in ENV_IDS}
+    # the -v1 ids: the ids of issue 15, whose reward and physics the hashes pin (issue 16's
+    # -v2 reward is the same code with reward_version=2)
+    out = {i: single_env_hash(i) for i in V1_ENV_IDS}
     out["vector:FlexAirship-v1"] = vector_env_hash()
     return out
 

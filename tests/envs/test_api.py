@@ -10,14 +10,15 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.env_match import check_environments_match
 
 import airship_gym  # noqa: F401  (registers the ids)
-from airship_gym.envs import ENV_IDS, LEGACY_ENV_IDS
+from airship_gym.envs import ENV_IDS, LEGACY_ENV_IDS, SAFE_ENV_IDS, V1_ENV_IDS
 
 _SIZES = {"FlexAirship": 4, "FlexAirshipPitch": 2, "FlexAirshipHeading": 1,
-          "FlexAirshipSpeed": 1, "FlexAirshipGust": 3}
-SIZES = {f"{k}-{v}": n for k, n in _SIZES.items() for v in ("v0", "v1")}
+          "FlexAirshipSpeed": 1, "FlexAirshipGust": 3, "FlexAirshipPitchSafe": 2,
+          "FlexAirshipGustSafe": 3}
+SIZES = {f"{k}-{v}": n for k, n in _SIZES.items() for v in ("v0", "v1", "v2")}
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", ENV_IDS + SAFE_ENV_IDS)
 def test_gymnasium_check_env_with_render(env_id):
     env = gym.make(env_id, render_mode="rgb_array")
     with warnings.catch_warnings():
@@ -32,14 +33,17 @@ def test_gymnasium_check_env_with_render(env_id):
 
 
 def test_versions_v1_current_v0_the_published_physics():
-    """A changed dynamics is a new version: -v1 (issue 14: fins in M_rr, the joint calibration)
-    is the current airship file; -v0 keeps the issue 2-13 physics through skyship500_v0, in
-    gymnasium.make and make_vec alike; an explicit ``ship`` still wins."""
-    assert all(i.endswith("-v1") for i in ENV_IDS)
-    assert tuple(i.replace("-v1", "-v0") for i in ENV_IDS) == LEGACY_ENV_IDS
-    for v1, v0 in zip(ENV_IDS, LEGACY_ENV_IDS, strict=True):
-        assert gym.spec(v1).kwargs == {}
-        assert gym.spec(v0).kwargs == {"ship": "skyship500_v0", "terms": {"gust": False}}
+    """A changed dynamics or reward is a new version: -v2 (issue 16 reward) and -v1 (issue 14:
+    fins in M_rr, the joint calibration) use the current airship file, -v1 with the v1
+    reward; -v0 keeps the issue 2-13 physics through skyship500_v0, in gymnasium.make and
+    make_vec alike; an explicit ``ship`` still wins."""
+    assert all(i.endswith("-v2") for i in ENV_IDS)
+    assert tuple(i.replace("-v2", "-v0") for i in ENV_IDS) == LEGACY_ENV_IDS
+    for v2, v1, v0 in zip(ENV_IDS, V1_ENV_IDS, LEGACY_ENV_IDS, strict=True):
+        assert "reward_version" not in gym.spec(v2).kwargs
+        assert gym.spec(v1).kwargs == {"reward_version": 1}
+        assert gym.spec(v0).kwargs == {"ship": "skyship500_v0", "terms": {"gust": False},
+                                       "reward_version": 1}
     e0, e1 = gym.make("FlexAirshipPitch-v0"), gym.make("FlexAirshipPitch-v1")
     assert e0.unwrapped.core.config.ship == "skyship500_v0"
     assert e0.unwrapped.core.config.terms == {"gust": False}
@@ -55,7 +59,7 @@ def test_versions_v1_current_v0_the_published_physics():
         e.close()
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", ENV_IDS + SAFE_ENV_IDS)
 def test_sb3_check_env(env_id):
     from stable_baselines3.common.env_checker import check_env as sb3_check
 

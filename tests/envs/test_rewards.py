@@ -57,7 +57,7 @@ def test_a_dummy_term_is_one_row_plus_its_formula(tmp_path, monkeypatch):
     assert (new.N_TERMS, new.FAILURE) == (6, 5)
 
     s = StepInputs(err=(0.3, -1.2, 0.0), tracked=np.array([1.0, 1.0, 0.0]), effort=0.45,
-                   rate=0.09, n_act=2, load=0.6)
+                   rate=0.09, n_act=2, load=0.6, load_free=0.0)
     w = np.array([t.weight for t in table])
     t_new, t_old = np.zeros((1, 6)), np.zeros((1, 5))
     r_new = new.step_terms(w, s, t_new, 0)
@@ -73,8 +73,7 @@ def test_a_dummy_term_is_one_row_plus_its_formula(tmp_path, monkeypatch):
     doc = flex_airship._docstring("X", "X-v0", "pitch", "summary")
     assert "``bending_rate`` = -0.5 * (M_b / M_w)" in doc
     floor = tasks.failure_floor(weights, table)
-    assert floor == pytest.approx(0.05 + 4 * 0.05 + 1.0 + 4 * 0.5)
-    assert f"{floor:g}" in doc
+    assert floor == pytest.approx(0.05 + 4 * 0.05 + 1.0 + 4 * 0.5)   # (the v1 failure term's)
 
 
 def test_failure_floor_is_the_kernels_former_expression():
@@ -85,3 +84,58 @@ def test_failure_floor_is_the_kernels_former_expression():
         assert tasks.failure_floor(w) == w["effort"] + 4.0 * w["rate"] + w["load"]
     with_fn = [dataclasses.astuple(t)[3] for t in REWARD_TERMS]
     assert with_fn == ["tracking", "effort", "rate", "load", None]
+
+
+# ---------------------------------------------------------------- the v2 reward (issue 16)
+@pytest.mark.parametrize("env_id", ["FlexAirship-v2", "FlexAirshipPitch-v2",
+                                    "FlexAirshipHeading-v2", "FlexAirshipSpeed-v2",
+                                    "FlexAirshipPitchSafe-v0"])
+def test_v2_flying_at_trim_earns_non_negative_reward(env_id):
+    """Holding the trim positions in calm air: effort, rate and load terms are exactly 0 and
+    the reward is the tracking term, >= 0 (an early end forfeits it)."""
+    import gymnasium as gym
+
+    env = gym.make(env_id)
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        core = env.unwrapped.core
+        a = core.trim_a[0, core.active].astype(np.float64)
+        for _ in range(100):
+            _, r, term, trunc, info = env.step(a)
+            assert not term
+            assert info["reward_effort"] == info["reward_rate"] == info["reward_load"] == 0.0
+            assert r == info["reward_tracking"] >= 0.0
+            assert info["load_ratio"] < tasks.LOAD_THRESHOLD
+
+
+def test_v2_load_term_is_a_hinge_and_failure_a_fixed_penalty():
+    """Full elevator wrinkles the hull: on the way the load term is
+    -w (max(0, r - 0.5) / 0.5)^2; the failure ending adds -10, not the rest of the episode."""
+    import gymnasium as gym
+
+    env = gym.make("FlexAirshipPitch-v2")
+    env.reset(seed=3)
+    w = env.unwrapped.core.weights
+    assert w["failure"] == 10.0
+    r0 = tasks.LOAD_THRESHOLD
+    seen_hinge = False
+    for _ in range(100):
+        _, r, term, _, info = env.step(np.array([1.0, 1.0]))
+        h = max(0.0, info["load_ratio"] - r0) / (1.0 - r0)
+        assert info["reward_load"] == pytest.approx(-w["load"] * h * h, rel=1e-12, abs=0.0)
+        seen_hinge |= info["reward_load"] < 0.0
+        if term:
+            break
+    assert term and info["termination"] == "wrinkling" and seen_hinge
+    assert info["reward_failure"] == -10.0
+    # the v1 reward of the -v1 ids is unchanged (tests/envs/test_rollout_hash.py pins its bits)
+    assert gym.make("FlexAirshipPitch-v1").unwrapped.core.weights["failure"] == 1.0
+
+
+def test_reward_version_is_validated():
+    import gymnasium as gym
+
+    with pytest.raises(ValueError, match="reward_version"):
+        gym.make("FlexAirshipPitch-v2", reward_version=3)
+    with pytest.raises(TypeError, match="reward_version"):
+        gym.make("FlexAirshipPitch-v2", reward_version="2")

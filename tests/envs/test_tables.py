@@ -85,7 +85,9 @@ def test_docstring_ranges_come_from_the_shipped_file():
     from airship_gym.params.io import load_airship
 
     ship = load_airship("skyship500")
-    ranges, lags = _shipped()
+    ranges, lags, pressure = _shipped()
+    assert pressure == ship.structure.internal_pressure
+    assert f"p = {pressure:g} Pa" in FlexAirshipEnv.__doc__
     assert f"a * {ship.fins.max_deflection_deg:g} deg" in ranges["elevator"]
     assert f"{ship.thrusters[0].max_thrust:g} N" in ranges["thrust"]
     assert f"surfaces {ship.actuators.surface_time_constant:g} s" in lags
@@ -94,26 +96,32 @@ def test_docstring_ranges_come_from_the_shipped_file():
 
 
 def test_reward_columns_follow_reward_terms():
-    """The kernel writes the terms in REWARD_TERMS' order: check each column by its formula."""
-    from airship_gym.envs.tasks import REWARD_TERMS
+    """The kernel writes the terms in REWARD_TERMS' order: check each column by its formula,
+    under the v2 reward (effort from trim, the load hinge) and the v1 reward."""
+    from airship_gym.envs.tasks import LOAD_THRESHOLD, REWARD_TERMS
 
     assert [t.name for t in REWARD_TERMS] == ["tracking", "effort", "rate", "load", "failure"]
-    c = AirshipCore(1, "pitch")
-    c.reset_rows(np.array([0]), [np.random.default_rng(2)])
-    prev = c.a_prev[0].copy()
-    a = np.array([[0.3, -0.6]])
-    c.advance(a)
-    info = c.info_row(0)
-    w = c.weights
-    assert info["reward_effort"] == pytest.approx(-w["effort"] * np.mean(a ** 2), rel=1e-12)
-    assert info["reward_rate"] == pytest.approx(-w["rate"] * np.mean((a[0] - prev) ** 2),
-                                                rel=1e-12)
-    assert info["reward_load"] == pytest.approx(-w["load"] * c.last_ratio[0] ** 2, rel=1e-12)
-    assert info["reward_failure"] == 0.0
-    assert 0.0 < info["reward_tracking"] <= w["tracking"]
-    assert float(c.reward[0]) == pytest.approx(sum(info[f"reward_{t.name}"]
-                                                   for t in REWARD_TERMS), rel=1e-12)
-    assert set(c.info_arrays()) == set(info)
+    for version in (2, 1):
+        c = AirshipCore(1, "pitch", reward_version=version)
+        c.reset_rows(np.array([0]), [np.random.default_rng(2)])
+        prev = c.a_prev[0].copy()
+        trim = c.trim_a[0, c.active] if version == 2 else 0.0
+        a = np.array([[0.3, -0.6]])
+        c.advance(a)
+        info = c.info_row(0)
+        w = c.weights
+        assert info["reward_effort"] == pytest.approx(-w["effort"] * np.mean((a - trim) ** 2),
+                                                      rel=1e-12)
+        assert info["reward_rate"] == pytest.approx(-w["rate"] * np.mean((a[0] - prev) ** 2),
+                                                    rel=1e-12)
+        r0 = LOAD_THRESHOLD if version == 2 else 0.0
+        h = max(0.0, c.last_ratio[0] - r0) / (1.0 - r0)
+        assert info["reward_load"] == pytest.approx(-w["load"] * h ** 2, rel=1e-12, abs=0.0)
+        assert info["reward_failure"] == 0.0
+        assert 0.0 < info["reward_tracking"] <= w["tracking"]
+        assert float(c.reward[0]) == pytest.approx(sum(info[f"reward_{t.name}"]
+                                                       for t in REWARD_TERMS), rel=1e-12)
+        assert set(c.info_arrays()) == set(info)
 
 
 def test_kernel_codes_match_the_tables():

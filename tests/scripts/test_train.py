@@ -74,3 +74,46 @@ def test_sac_trains_and_resumes_an_interrupted_run(tmp_path):
     with open(run / "vecnormalize.pkl", "rb") as fh:
         after = pickle.load(fh).obs_rms.count
     assert after >= before + 200      # continued from the checkpoint's statistics
+
+
+def test_tqc_and_crossq_train_and_evaluate(tmp_path):
+    """The sb3-contrib learners (issue 16): ~1,000 steps each, saved and evaluated."""
+    for algo in ("tqc", "crossq"):
+        run = _train("--algo", algo, "--env", "FlexAirshipGust-v2", "--timesteps", "1000",
+                     "--n_envs", "2", "--set",
+                     "learning_starts=200,buffer_size=5000,batch_size=64,"
+                     "env_kwargs=dict(episode_seconds=20.0)" +
+                     (",policy_kwargs=dict(net_arch=[64, 64])" if algo == "crossq" else ""),
+                     "--eval_freq", "500", "--eval_episodes", "1", "--checkpoint_freq", "500",
+                     "--out", str(tmp_path / algo))
+        assert (run / "model.zip").exists() and (run / "vecnormalize.pkl").exists()
+        assert json.loads((run / "meta.json").read_text())["timesteps"] == 1000
+        assert list((run / "checkpoints").glob("model_replay_buffer_*_steps.pkl"))
+        out = json.loads(run_script("evaluate", "--policy", run / "model.zip", "--env",
+                                    "FlexAirshipGust-v2", "--episodes", 1, "--json")[0])
+        assert np.isfinite(out["mean_return"]) and np.isfinite(out["normalised_score"])
+
+
+def test_ppo_lagrangian_learns_lambda_and_resumes_with_it(tmp_path):
+    """PPO-Lagrangian (issue 16): lambda is updated from the episode cost against the budget
+    (a budget of 0 on the gust task: every costly episode raises it), saved beside each
+    checkpoint as JSON and taken up again by --resume."""
+    lag = ("--algo", "ppo_lag", "--env", "FlexAirshipGustSafe-v0", "--n_envs", "4", "--set",
+           "n_steps=128,batch_size=128,n_epochs=2,lambda_lr=0.5,"
+           "env_kwargs=dict(episode_seconds=10.0,cost_budget=0.0,turbulence_w20=20.0)",
+           "--eval_freq", "100000", "--checkpoint_freq", "512")
+    run = _train(*lag, "--timesteps", "1024", "--out", str(tmp_path / "lag"))
+    state = json.loads((run / "lagrange.json").read_text())
+    assert state["budget"] == 0.0 and state["timesteps"] == 1024
+    assert state["lambda"] > 0.0                 # the episodes cost something: lambda rose
+    ck = run / "checkpoints"
+    at_1024 = json.loads((ck / "lagrange_1024_steps.json").read_text())["lambda"]
+    assert at_1024 == state["lambda"]
+    _train(*lag, "--timesteps", "1536", "--resume", str(run))
+    resumed = json.loads((run / "lagrange.json").read_text())
+    assert resumed["timesteps"] == 1536 and resumed["lambda"] >= at_1024
+    # a plain id has no budget: a named error before any run folder is made
+    _, err = run_script("train", "--algo", "ppo_lag", "--env", "FlexAirshipGustSafe-v0",
+                        "--set", "env_kwargs=dict(cost_budget=None)", "--out",
+                        str(tmp_path / "no"), expect=2)
+    assert "cost_budget" in err and not (tmp_path / "no").exists()

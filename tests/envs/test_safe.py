@@ -1,0 +1,94 @@
+"""The constrained (safe-RL) ids: the load as a cost with a budget, not a reward term; the
+Safety-Gymnasium six-tuple step; determinism and vector = single as for every id."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import airship_gym
+from airship_gym.envs import SAFE_ENV_IDS
+from airship_gym.envs.safe import SafetyGymnasiumStep, make_safe
+
+
+def _rollout(env, seed, steps, action_seed=3):
+    rng = np.random.default_rng(action_seed)
+    out = []
+    obs, _ = env.reset(seed=seed)
+    for _ in range(steps):
+        obs, r, te, tr, info = env.step(rng.uniform(-1, 1, env.action_space.shape))
+        out.append((obs.copy(), r, info["cost"], info["reward_load"], info["load_ratio"]))
+        if te or tr:
+            break
+    return out
+
+
+@pytest.mark.parametrize("env_id", SAFE_ENV_IDS)
+def test_safe_ids_cost_is_the_load_above_the_limit_and_not_in_the_reward(env_id):
+    env = gym.make(env_id)
+    core = env.unwrapped.core
+    assert core.weights["load"] == 0.0
+    assert env.spec.kwargs["cost_budget"] == airship_gym.SAFE_COST_BUDGETS[core.task.name]
+    assert env.unwrapped.cost_budget == env.spec.kwargs["cost_budget"]
+    rows = _rollout(env, 2, 300)
+    costs = np.array([r[2] for r in rows])
+    ratio = np.array([r[4] for r in rows])
+    assert np.array_equal(costs, np.maximum(0.0, ratio - core.load_limit))
+    assert all(r[3] == 0.0 for r in rows)          # the load term is out of the reward
+    # the reward is the sum of the other terms (as in every id)
+    info = env.unwrapped.core.info_row(0)
+    total = sum(v for k, v in info.items() if k.startswith("reward_"))
+    assert np.isclose(total, env.unwrapped.core.reward[0])
+
+
+def test_gust_safe_costs_something_under_random_actions():
+    """The budget is not vacuous: random actions through the gust accrue cost."""
+    env = gym.make("FlexAirshipGustSafe-v0")
+    spent = sum(r[2] for s in range(3) for r in _rollout(env, s, 600, action_seed=s))
+    assert spent > 0.0
+
+
+@pytest.mark.parametrize("env_id", SAFE_ENV_IDS)
+def test_safe_ids_are_deterministic_and_vector_rows_equal_single_envs(env_id):
+    a = _rollout(gym.make(env_id), 7, 150)
+    b = _rollout(gym.make(env_id), 7, 150)
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        assert np.array_equal(x[0], y[0]) and x[1:] == y[1:]
+    vec = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point")
+    singles = [gym.make(env_id) for _ in range(2)]
+    obs, _ = vec.reset(seed=[11, 12])
+    for i, e in enumerate(singles):
+        assert np.array_equal(obs[i], e.reset(seed=11 + i)[0])
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        act = rng.uniform(-1, 1, vec.action_space.shape)
+        vo, vr, vte, vtr, vinfo = vec.step(act)
+        for i, e in enumerate(singles):
+            o, r, te, tr, info = e.step(act[i])
+            assert np.array_equal(vo[i], o) and vr[i] == r
+            assert vinfo["cost"][i] == info["cost"]
+
+
+def test_safety_gymnasium_six_tuple_step():
+    env = make_safe("FlexAirshipPitchSafe-v0")
+    assert isinstance(env, SafetyGymnasiumStep)
+    assert env.cost_budget == gym.spec("FlexAirshipPitchSafe-v0").kwargs["cost_budget"]
+    env.reset(seed=0)
+    out = env.step(env.action_space.sample())
+    assert len(out) == 6
+    obs, reward, cost, terminated, truncated, info = out
+    assert cost == info["cost"] and isinstance(cost, float)
+    assert env.observation_space.contains(obs)
+    # any id works; outside the constrained ids the budget is None
+    plain = SafetyGymnasiumStep(gym.make("FlexAirshipPitch-v2"))
+    assert plain.cost_budget is None
+    plain.reset(seed=0)
+    assert len(plain.step(plain.action_space.sample())) == 6
+
+
+def test_cost_budget_kwarg_is_validated_and_overrides():
+    assert gym.make("FlexAirshipGustSafe-v0", cost_budget=2.5).unwrapped.cost_budget == 2.5
+    with pytest.raises(ValueError, match="cost_budget"):
+        gym.make("FlexAirshipGustSafe-v0", cost_budget=-1.0)
+    with pytest.raises(TypeError, match="cost_budget"):
+        gym.make("FlexAirshipGustSafe-v0", cost_budget="1")
