@@ -46,12 +46,23 @@ def test_demo_trains_evaluates_and_writes_the_comparison(demo_dir):
               "ppo/meta.json", "pid/episodes.csv", "ppo/summary.json"):
         assert (out / f).exists(), f
     meta = json.loads((out / "ppo" / "meta.json").read_text())
-    assert meta["timesteps"] >= 1024 and meta["train_seconds"] > 0
+    assert meta["train_seconds"] > 0
+    # the request is rounded up to whole PPO rollouts (4,096 steps), and the run (and its
+    # progress bar) ends at the count the demo prints
+    assert "for 4,096 steps (1 rollouts of 4,096)" in stdout and meta["timesteps"] == 4096
+    # the normalised scores, zero-action 0 and LQR 1 exactly
+    assert "normalised score (zero-action 0, LQR 1" in stdout
+    assert "  zero               0.00" in stdout and "  lqr                1.00" in stdout
+    assert "PPO (this run)" in stdout
+    # the paths it names are the ones it wrote (here outside the working directory: absolute)
+    assert f"wrote {out.resolve()}/comparison.md" in stdout
+    assert f"the run folder {(out / 'ppo').resolve()}" in stdout
+    assert json.loads((out / "ppo" / "summary.json").read_text())["env"] == "FlexAirshipPitch-v2"
 
 
 def test_results_table_from_run_folders(demo_dir, tmp_path):
     out, _ = demo_dir
-    runs = tmp_path / "runs" / "FlexAirship-v0"
+    runs = tmp_path / "runs" / "FlexAirshipPitch-v2"
     for seed in (0, 1):      # the same trained run twice stands for two seeds
         shutil.copytree(out / "ppo", runs / f"ppo_s{seed}")
     readme = tmp_path / "README.md"
@@ -59,12 +70,28 @@ def test_results_table_from_run_folders(demo_dir, tmp_path):
     _in("results", "--runs", tmp_path / "runs", "--episodes", 1, "--out",
          tmp_path / "res", "--controllers", "zero", "--readme", readme)
     md = (tmp_path / "res" / "results.md").read_text()
-    assert "PPO (2 seeds)" in md and "| zero |" in md and "training steps per seed" in md
-    # identical seeds: the over-seed std is 0
+    assert "PPO (2 seeds)" in md and "| zero | 0.00 |" in md and "| lqr | 1.00 |" in md
+    assert "training steps per seed" in md and "IQM [95 % CI]" in md
+    # identical seeds: the over-seed std is 0, the IQM's CI a point
     data = json.loads((tmp_path / "res" / "results.json").read_text())
-    row = data["FlexAirship-v0"]["learned"][0]
+    row = data["FlexAirshipPitch-v2"]["learned"][0]
     assert row["seeds"] == 2 and row["std_return"] == 0.0
-    assert (tmp_path / "res" / "learning_curves.png").exists()
+    st = data["FlexAirshipPitch-v2"]["rliable"]["ppo"]
+    score = row["per_seed"][0]["normalised_score"]
+    assert st["iqm"] == pytest.approx(score) and st["ci_low"] == st["ci_high"] == st["iqm"]
+    assert st["n_seeds"] == 2 and 0.0 <= st["p_improve_over_pid"] <= 1.0
+    for fig in ("learning_curves.png", "performance_profiles.png"):
+        assert (tmp_path / "res" / fig).exists()
+    # the archive holds the raw numbers (no model, no pickle), and reproduces the table
+    _in("results", "--runs", tmp_path / "runs", "--episodes", 1, "--out", tmp_path / "res2",
+        "--controllers", "zero", "--archive", tmp_path / "archive")
+    arch = tmp_path / "archive" / "FlexAirshipPitch-v2" / "ppo_s0"
+    assert sorted(p.name for p in arch.iterdir()) == ["config.json", "evaluations.json",
+                                                      "meta.json", "suite_eval_v1_1.json"]
+    _in("results", "--runs", tmp_path / "archive", "--episodes", 1, "--out", tmp_path / "res3",
+        "--controllers", "zero")
+    assert (tmp_path / "res3" / "results.md").read_text() == \
+        (tmp_path / "res2" / "results.md").read_text()
     text = readme.read_text()
     assert "old" not in text and md in text and text.startswith("intro") and \
         text.endswith("rest\n")
