@@ -145,3 +145,17 @@ def test_record_video_writes_a_clip(tmp_path):
     env.close()
     clips = list(tmp_path.glob("clip*.mp4"))
     assert clips and clips[0].stat().st_size > 1000
+
+
+def test_worker_processes_find_the_ids_by_module_prefix():
+    """``"airship_gym:<id>"`` makes Gymnasium import the package (and so register the ids) in
+    each worker: a spawned AsyncVectorEnv, as SB3's SubprocVecEnv, starts with nothing
+    imported."""
+    envs = gym.make_vec("airship_gym:FlexAirshipPitch-v2", num_envs=2, vectorization_mode="async",
+                        vector_kwargs={"context": "spawn"})
+    try:
+        obs, _ = envs.reset(seed=0)
+        obs, *_ = envs.step(np.zeros((2, 2)))
+        assert obs.shape == (2, 23) and np.isfinite(obs).all()
+    finally:
+        envs.close()

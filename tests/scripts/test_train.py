@@ -96,7 +96,7 @@ def test_tqc_and_crossq_train_and_evaluate(tmp_path):
 
 def test_ppo_lagrangian_learns_lambda_and_resumes_with_it(tmp_path):
     """PPO-Lagrangian (issue 16): lambda is updated from the episode cost against the budget
-    (a budget of 0 on the gust task: every costly episode raises it), saved beside each
+    (a budget of 0 in strong turbulence: every costly episode raises it), saved beside each
     checkpoint as JSON and taken up again by --resume."""
     lag = ("--algo", "ppo_lag", "--env", "FlexAirshipGustSafe-v0", "--n_envs", "4", "--set",
            "n_steps=128,batch_size=128,n_epochs=2,lambda_lr=0.5,"
@@ -107,8 +107,10 @@ def test_ppo_lagrangian_learns_lambda_and_resumes_with_it(tmp_path):
     assert state["budget"] == 0.0 and state["timesteps"] == 1024
     assert state["lambda"] > 0.0                 # the episodes cost something: lambda rose
     ck = run / "checkpoints"
+    # the checkpoint at 1,024 steps is taken on the rollout's last step, before the rollout's
+    # lambda update and policy update: its lambda is the one its model was collected with
     at_1024 = json.loads((ck / "lagrange_1024_steps.json").read_text())["lambda"]
-    assert at_1024 == state["lambda"]
+    assert 0.0 < at_1024 < state["lambda"]
     _train(*lag, "--timesteps", "1536", "--resume", str(run))
     resumed = json.loads((run / "lagrange.json").read_text())
     assert resumed["timesteps"] == 1536 and resumed["lambda"] >= at_1024
