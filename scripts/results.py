@@ -159,6 +159,18 @@ def aggregate(algo: str, runs: list[Path], evals: list[dict]) -> dict:
     return row
 
 
+def first_above(curves: list, level: float) -> int | None:
+    """The first evaluation step at which the mean over the runs' learning curves exceeds
+    ``level`` (None if it never does; curves cut to the shortest)."""
+    curves = [c for c in curves if c is not None]
+    if not curves:
+        return None
+    n = min(len(c[0]) for c in curves)
+    mean = np.mean([c[1][:n] for c in curves], axis=0)
+    above = np.flatnonzero(mean > level)
+    return int(curves[0][0][above[0]]) if above.size else None
+
+
 BOOTSTRAP_REPS = 20000      # stratified-bootstrap resamples (rliable recommends >= 2000)
 CI = 0.95
 
@@ -257,7 +269,11 @@ def table(env_id: str, learned: list[dict], classical: list[dict], stats: dict) 
         cells.append(f"{c['mean_control_effort']:.3f}")
         lines.append("| " + " | ".join(cells) + " |")
     notes = [f"{row['policy']}: {row['timesteps']:,} training steps per seed, "
-             f"{row['train_minutes']:.1f} min wall-clock per run on {row['machine']}"
+             f"{row['train_minutes']:.1f} min wall-clock per run on {row['machine']}; "
+             + (f"mean evaluation return over the seeds first above zero-action's at "
+                f"{row['beats_zero_at']:,} steps" if row.get("beats_zero_at") is not None
+                else "mean evaluation return never above zero-action's")
+             + " (EvalCallback, 3 episodes per evaluation)"
              for row in learned]
     return "\n".join(lines) + "\n\n" + "\n".join(f"- {n}" for n in notes) + "\n"
 
@@ -320,6 +336,8 @@ def make_results(args: Args) -> str:
                 e["normalised_score"] = normalised(e["mean_return"], ref)
             row = aggregate(algo, runs, evals)
             row["algo"] = algo
+            row["beats_zero_at"] = first_above([learning_curve(r) for r in runs],
+                                               ref["zero"])
             learned.append(row)
             scores[algo] = [e["normalised_score"] for e in evals]
             if args.archive:
