@@ -33,7 +33,13 @@ import numpy as np
 
 from airship_gym.analysis.trim import TrimError, trim_level
 from airship_gym.envs import kernels
-from airship_gym.envs.config import ELASTIC_OBS, MAX_HISTORY_BYTES, EnvConfig, episode_steps
+from airship_gym.envs.config import (
+    ELASTIC_OBS,
+    MAX_HISTORY_BYTES,
+    EnvConfig,
+    _real,
+    episode_steps,
+)
 from airship_gym.envs.core_state import RowDims, allocate, row_arrays
 from airship_gym.envs.episode_wind import episode_wind
 from airship_gym.envs.metrics import tracking_metrics
@@ -89,7 +95,8 @@ ENVELOPE = {"roll": math.radians(45.0), "pitch": math.radians(30.0), "airspeed":
 # from the calm-air trim, and a step into full turbulence would be a sharp-edged gust
 WIND_FADE_IN = 5.0   # s
 # reset(options=...): the keys, and the ranges they are checked against [E]: start speeds
-# of the level trims the model finds (checked 10-32 m/s, tests/envs/test_api.py); commanded
+# around the 18-28 m/s of the random starts (tested at 12.25 and 24 m/s,
+# tests/envs/test_env_card.py; a speed without a level trim raises RuntimeError); commanded
 # changes within the envelope (an airspeed change of 15 m/s, the altitude band, a half turn)
 RESET_OPTIONS = {"airspeed": "start airspeed [m/s]",
                  "heading": "start heading [deg]",
@@ -176,12 +183,8 @@ def _entry_point(dispatcher, *args):
 
 
 def _option_real(name, v, lo, hi) -> float:
-    if not isinstance(v, numbers.Real) or isinstance(v, bool):
-        raise TypeError(f"options[{name!r}] must be a number, got {type(v).__name__} {v!r}")
-    x = float(v)
-    if not (math.isfinite(x) and lo <= x <= hi):
-        raise ValueError(f"options[{name!r}] must be in {lo:g}..{hi:g}, got {v!r}")
-    return x
+    """A reset option checked as the env kwargs are (``config._real``: type, finite, range)."""
+    return _real(f"options[{name!r}]", v, lo, hi)
 
 
 def _wrap(a):
@@ -220,7 +223,6 @@ class AirshipCore:
         self.c0 = c0
         self.T = self.sim.control_dt
         rv = REWARD_VERSIONS[cfg.reward_version]
-        self.reward_version = cfg.reward_version
         self.reward_form = rv
         w = dict(DEFAULT_REWARD_WEIGHTS, **rv["weights"])
         w["load"] = self.task.load_weight
