@@ -4,10 +4,11 @@
     python scripts/train.py --algo ppo --env FlexAirshipPitch-v0 --seed 0 --timesteps 200000
 
 Hyperparameters come from ``configs/train/<algo>.yml`` (rl-baselines3-zoo format, keyed by env
-id); ``--timesteps`` overrides ``n_timesteps``. Training runs on ``n_envs`` airships of the
-native vector env through the SB3 adapter (``airship_gym.envs.sb3``), with ``VecNormalize``
-when the config says ``normalize: true`` (its statistics are saved beside the model and
-reloaded for evaluation), an ``EvalCallback`` on a separate evaluation env (seeds of
+id), or from the file ``--config`` names (e.g. ``configs/train/ppo_tuned.yml``, the Ray Tune
+search's pick); ``--timesteps`` overrides ``n_timesteps``. Training runs on ``n_envs`` airships
+of the native vector env through the SB3 adapter (``airship_gym.envs.sb3``), with
+``VecNormalize`` when the config says ``normalize: true`` (its statistics are saved beside the
+model and reloaded for evaluation), an ``EvalCallback`` on a separate evaluation env (seeds of
 ``scripts/evaluate.SUITE_SEEDS``), checkpoints, TensorBoard logs and a progress bar.
 
 Every run folder (``runs/<env>/<algo>_s<seed>_<time>/`` or ``--out``) holds: ``config.json``
@@ -21,7 +22,9 @@ replay buffer and PPO-Lagrangian's multiplier, ``lagrange_<steps>_steps.json``),
 episode cost against the id's ``cost_budget`` (``lambda_lr`` in the config; the constrained
 ids ``FlexAirshipPitchSafe-v0``, ``FlexAirshipGustSafe-v0``); the final multiplier is in
 ``lagrange.json``. ``--resume DIR`` continues a run from its latest checkpoint, with that
-checkpoint's statistics and replay buffer.
+checkpoint's statistics and replay buffer and the hyperparameters in its ``config.json`` (those
+it was started with, ``--set`` and ``--config`` included; ``--timesteps`` and ``--set`` given
+with ``--resume`` still override them).
 
 ``--set`` overrides hyperparameters, ``"key=value,key=value"``, split at the commas outside
 brackets and quotes (``--set "policy_kwargs=dict(net_arch=[64, 64]),learning_starts=200"``);
@@ -82,6 +85,8 @@ class Args:
     set: str = ""
     """hyperparameter overrides, "key=value,key=value" (values read as YAML; commas inside
     brackets or quotes do not split)"""
+    config: str = ""
+    """zoo-format YAML of the hyperparameters (default configs/train/<algo>.yml)"""
     trust_files: bool = False
     """--resume: load the pickled checkpoints of a folder not written by this script (pickles
     run code when loaded)"""
@@ -116,14 +121,21 @@ def algo_class(algo: str):
     return {"ppo": sb3.PPO, "sac": sb3.SAC, "ppo_lag": sb3.PPO}[algo]
 
 
-def load_config(algo: str, env_id: str) -> dict:
+def load_config(algo: str, env_id: str, path: str | Path = "") -> dict:
+    """The hyperparameters of ``env_id`` in ``path`` (default configs/train/<algo>.yml)."""
     import yaml
     from _safety import ConfigError
 
-    path = ROOT / "configs" / "train" / f"{algo}.yml"
-    cfg = yaml.safe_load(path.read_text())
-    if env_id not in cfg:
-        raise ConfigError(f"{path} has no entry for {env_id!r} (has {sorted(cfg)})")
+    path = Path(path) if path else ROOT / "configs" / "train" / f"{algo}.yml"
+    if not path.is_file():
+        raise ConfigError(f"--config {path}: no such file")
+    try:
+        cfg = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path} is not YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(cfg, dict) or env_id not in cfg:
+        raise ConfigError(f"{path} has no entry for {env_id!r} "
+                          f"(has {sorted(cfg) if isinstance(cfg, dict) else 'none'})")
     out = dict(cfg[env_id])
     for k, v in out.items():
         if isinstance(v, str) and v.replace(".", "", 1).replace("e-", "", 1).isdigit():
@@ -160,6 +172,28 @@ def apply_set(cfg: dict, text: str) -> dict:
         if k in EXPR_KEYS and not (value is None or isinstance(value, bool)):
             value = v.strip()     # as written: YAML would read "lambda: 1" as a mapping
         cfg[k] = check_data(value, f"--set {k}")
+    return cfg
+
+
+def resumed_config(run: Path, args: Args) -> dict | None:
+    """The hyperparameters a run folder was started with (its ``config.json``), or None for
+    a folder without one (not written by this script); ConfigError if it was another
+    algorithm or id than ``args`` asks for."""
+    from _safety import ConfigError
+
+    f = run / "config.json"
+    if not f.is_file():
+        return None
+    try:
+        saved = json.loads(f.read_text())
+        cfg, was = dict(saved["hyperparameters"]), saved["args"]
+    except (ValueError, KeyError, TypeError) as exc:
+        raise ConfigError(f"--resume {run}: {f.name} is not a train.py config "
+                          f"({type(exc).__name__}: {exc})") from None
+    for key in ("algo", "env"):
+        if was.get(key) != getattr(args, key):
+            raise ConfigError(f"--resume {run}: the run is --{key} {was.get(key)!r}, "
+                              f"not {getattr(args, key)!r}")
     return cfg
 
 
@@ -231,7 +265,9 @@ def train(args: Args, after_eval=None) -> Path:
 
     if args.algo not in ALGOS:
         raise ConfigError(f"algo must be one of {ALGOS}, got {args.algo!r}")
-    cfg = load_config(args.algo, args.env)
+    cfg = resumed_config(Path(args.resume), args) if args.resume else None
+    if cfg is None:
+        cfg = load_config(args.algo, args.env, args.config)
     if args.timesteps:
         cfg["n_timesteps"] = args.timesteps
     if args.n_envs:

@@ -7,7 +7,7 @@ import pickle
 from pathlib import Path
 
 import numpy as np
-from _inprocess import run_script
+from _inprocess import SCRIPTS, run_script
 
 
 def _train(*args):
@@ -15,10 +15,23 @@ def _train(*args):
     return Path(out.strip().splitlines()[-1])
 
 
+def _own_config(tmp_path, **changes) -> Path:
+    """A --config file: ppo.yml's FlexAirshipSpeed-v0 entry with ``changes``."""
+    import yaml
+
+    entry = dict(yaml.safe_load((SCRIPTS.parent / "configs/train/ppo.yml").read_text())
+                 ["FlexAirshipSpeed-v0"], **changes)
+    f = tmp_path / "own.yml"
+    f.write_text(yaml.safe_dump({"FlexAirshipSpeed-v0": entry}))
+    return f
+
+
 def test_ppo_trains_resumes_and_evaluates(tmp_path):
+    # hyperparameters from --config (gamma 0.97, not ppo.yml's 0.99), kept by --resume
     run = _train("--algo", "ppo", "--env", "FlexAirshipSpeed-v0", "--timesteps", "1024",
                  "--n_envs", "4", "--eval_freq", "512", "--eval_episodes", "1",
-                 "--checkpoint_freq", "512", "--out", str(tmp_path / "ppo"))
+                 "--checkpoint_freq", "512", "--out", str(tmp_path / "ppo"),
+                 "--config", _own_config(tmp_path, gamma=0.97))
     for f in ("config.json", "meta.json", "airship.toml", "model.zip", "vecnormalize.pkl"):
         assert (run / f).exists(), f
     meta = json.loads((run / "meta.json").read_text())
@@ -38,6 +51,11 @@ def test_ppo_trains_resumes_and_evaluates(tmp_path):
     with open(run / "vecnormalize.pkl", "rb") as fh:
         stats2 = pickle.load(fh)
     assert stats2.obs_rms.count > stats.obs_rms.count      # continued from the saved stats
+    from stable_baselines3 import PPO
+
+    # the resumed segment trained with the run's own config.json (no --config given again)
+    assert PPO.load(run / "model.zip", device="cpu").gamma == 0.97
+    assert stats2.gamma == 0.97
     stdout, _ = run_script("evaluate", "--policy", run / "model.zip", "--env",
                            "FlexAirshipSpeed-v0", "--episodes", 1, "--json")
     out = json.loads(stdout)
@@ -119,3 +137,23 @@ def test_ppo_lagrangian_learns_lambda_and_resumes_with_it(tmp_path):
                         "--set", "env_kwargs=dict(cost_budget=None)", "--out",
                         str(tmp_path / "no"), expect=2)
     assert "cost_budget" in err and not (tmp_path / "no").exists()
+
+
+def test_resume_and_config_errors_name_the_problem(tmp_path):
+    """--resume of a run of another algorithm, and a --config without the id, stop with a
+    one-line error (exit 2) before anything is trained."""
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.json").write_text(json.dumps(
+        {"hyperparameters": {"n_envs": 1}, "args": {"algo": "sac", "env": "FlexAirshipSpeed-v0"}}))
+    (run / "meta.json").write_text(json.dumps({"airship_gym_run": 1}))
+    _, err = run_script("train", "--algo", "ppo", "--env", "FlexAirshipSpeed-v0", "--resume",
+                        run, expect=2)
+    assert "the run is --algo 'sac', not 'ppo'" in err
+    other = tmp_path / "other.yml"
+    other.write_text("FlexAirshipPitch-v0: {n_envs: 1}\n")
+    _, err = run_script("train", "--algo", "ppo", "--env", "FlexAirshipSpeed-v0", "--config",
+                        other, expect=2)
+    assert "has no entry for 'FlexAirshipSpeed-v0'" in err
+    _, err = run_script("train", "--config", tmp_path / "missing.yml", expect=2)
+    assert "no such file" in err
