@@ -29,6 +29,13 @@ rigid and on the flexible model) on the same episodes, and writes to ``--out``:
 
 ``--readme README.md`` replaces the part of that file between ``<!-- results:begin -->`` and
 ``<!-- results:end -->`` with ``results.md``, so the README's table is never typed by hand.
+
+``--search runs/search16`` tabulates a Ray Tune search (``scripts/sweep.py --search``: trial
+folders ``<env>/<algo>_s<seed>_t<trial>/``) into ``search.md``: every trial's sampled values,
+the last evaluation return Tune ranked it by (3 episodes) and its normalised score on the
+``--episodes`` suite episodes, best first, with the compute; with ``--readme``, between
+``<!-- search:begin -->`` and ``<!-- search:end -->``; with ``--archive``, the trials' raw
+numbers go to ``<archive>/../search/``. ``--runs ""`` skips the main tables.
 """
 
 from __future__ import annotations
@@ -52,6 +59,7 @@ import evaluate  # noqa: E402
 from agents.controllers import CLASSICAL  # noqa: E402
 
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
+SEARCH_BEGIN, SEARCH_END = "<!-- search:begin -->", "<!-- search:end -->"
 
 
 @dataclass
@@ -70,6 +78,8 @@ class Args:
     """classical controllers in the tables (comma-separated; zero, LQR and PID always)"""
     archive: str = ""
     """also copy every run's raw numbers (no model) to this folder (docs/results/runs)"""
+    search: str = ""
+    """folder of a Ray Tune search's trials (scripts/sweep.py --search): writes search.md"""
 
 
 def _cache(run: Path, episodes: int) -> Path:
@@ -312,7 +322,87 @@ def plot_curves(envs: dict, classical: dict, path: Path) -> Path:
     return path
 
 
+def _sampled(run: Path) -> dict[str, str]:
+    """The values a search trial was given (its ``--set``, in config.json), as written."""
+    from _safety import split_top_level
+
+    text = json.loads((run / "config.json").read_text())["args"].get("set", "")
+    return dict(item.partition("=")[::2] for item in split_top_level(text)) if text else {}
+
+
+def search_table(root: Path, episodes: int, archive: str = "") -> str:
+    """Markdown of the search trials under ``root`` (module docstring), per task best first
+    by the normalised suite score."""
+    trials: dict = {}
+    for meta in sorted(root.glob("*/*_t*/meta.json")):
+        run = meta.parent
+        if (run / "model.zip").exists() or _cache(run, episodes).exists():
+            trials.setdefault(run.parent.name, []).append(run)
+    if not trials:
+        raise SystemExit(f"no finished search trials (<env>/<algo>_s<seed>_t<trial>/) "
+                         f"under {root}")
+    parts = []
+    for env_id, runs in sorted(trials.items()):
+        ref = {c: evaluate.evaluate(c, env_id, episodes)[0]["mean_return"]
+               for c in ("zero", "lqr")}
+        rows = []
+        for r in runs:
+            e = run_eval(r, env_id, episodes)
+            meta = json.loads((r / "meta.json").read_text())
+            curve = learning_curve(r)
+            rows.append({"run": r.name, "sampled": _sampled(r),
+                         "last_eval": float(curve[1][-1]) if curve is not None else
+                         float("nan"), "score": normalised(e["mean_return"], ref),
+                         "return": e["mean_return"], "wrinkled": e["structural_failures"],
+                         "steps": int(meta.get("timesteps", 0)),
+                         "minutes": meta.get("train_seconds", float("nan")) / 60.0,
+                         "cpu": meta.get("cpu", "CPU model not recorded")})
+            if archive:
+                archive_run(r, Path(archive).parent / "search" / env_id / r.name, episodes)
+        rows.sort(key=lambda x: -x["score"])
+        keys = sorted({k for row in rows for k in row["sampled"]})
+        cols = ["rank", *keys, "last eval return (3 ep., Tune's metric)",
+                f"normalised ({episodes} suite ep.)", "return", "wrinkled", "trial"]
+        lines = [f"**{env_id}**: {len(rows)} trials, {rows[0]['steps']:,} steps each "
+                 f"(zero-action {ref['zero']:.1f}, LQR {ref['lqr']:.1f} on the same "
+                 "episodes)", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+        for i, row in enumerate(rows, 1):
+            cells = [str(i), *(f"`{row['sampled'].get(k, '')}`" for k in keys),
+                     f"{row['last_eval']:.1f}", f"{row['score']:.2f}", f"{row['return']:.1f}",
+                     f"{row['wrinkled']:d}", row["run"].rsplit("_t", 1)[1]]
+            lines.append("| " + " | ".join(cells) + " |")
+        minutes = [row["minutes"] for row in rows]
+        lines += ["", f"- Compute: {sum(minutes):.0f} min of training in all "
+                      f"({np.median(minutes):.1f} min per trial, median; two trials at once) "
+                      f"on {rows[0]['cpu']}."]
+        parts.append("\n".join(lines) + "\n")
+    return "\n".join(parts)
+
+
+def _into_readme(readme: Path, text: str, begin: str, end: str) -> None:
+    """Replace the part of ``readme`` between the ``begin`` and ``end`` markers by ``text``."""
+    s = readme.read_text()
+    if begin not in s or end not in s:
+        raise SystemExit(f"{readme} has no {begin} ... {end} markers")
+    a, rest = s.split(begin, 1)
+    _, b = rest.split(end, 1)
+    readme.write_text(a + begin + "\n" + text + end + b)
+
+
 def make_results(args: Args) -> str:
+    out = Path(args.out)
+    out = out if out.is_absolute() else ROOT / out
+    done = ""
+    if args.search:
+        search = Path(args.search)
+        done = search_table(search if search.is_absolute() else ROOT / search, args.episodes,
+                            args.archive)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "search.md").write_text(done)
+        if args.readme:
+            _into_readme(Path(args.readme), done, SEARCH_BEGIN, SEARCH_END)
+        if not args.runs:
+            return done
     root = Path(args.runs)
     root = root if root.is_absolute() else ROOT / root
     envs = find_runs(root, args.episodes)
@@ -322,8 +412,6 @@ def make_results(args: Args) -> str:
     for needed in ("zero", "lqr", "pid"):
         if needed not in ctrls:
             ctrls.append(needed)          # the score's 0 and 1, and the PID comparison
-    out = Path(args.out)
-    out = out if out.is_absolute() else ROOT / out
     out.mkdir(parents=True, exist_ok=True)
     parts, data, classical, profiles = [], {}, {}, {}
     for env_id in sorted(envs, key=lambda e: ("Safe" in e, "Gust" not in e, e)):
@@ -360,14 +448,8 @@ def make_results(args: Args) -> str:
     plot_curves({e: envs[e] for e in data}, classical, out / "learning_curves.png")
     plot_profiles(profiles, out / "performance_profiles.png")
     if args.readme:
-        readme = Path(args.readme)
-        s = readme.read_text()
-        if BEGIN not in s or END not in s:
-            raise SystemExit(f"{readme} has no {BEGIN} ... {END} markers")
-        a, rest = s.split(BEGIN, 1)
-        _, b = rest.split(END, 1)
-        readme.write_text(a + BEGIN + "\n" + text + END + b)
-    return text
+        _into_readme(Path(args.readme), text, BEGIN, END)
+    return done + text
 
 
 def main(argv=None) -> int:

@@ -111,6 +111,35 @@ def test_evaluate_compares_several_policies(tmp_path):
 
 
 @pytest.mark.slow   # ~1.5 min: Ray starts twice (run by .ci/run after the default tests)
+
+def test_search_table_from_trial_folders(demo_dir, tmp_path):
+    """results.py --search: a Ray Tune search's trial folders, their sampled values and
+    scores, best first, into search.md and the README's search markers; archived."""
+    out, _ = demo_dir
+    trials = tmp_path / "search" / "FlexAirshipPitch-v2"
+    for trial, gamma in (("a0001", "0.99"), ("b0002", "0.995")):
+        run = trials / f"ppo_s0_t{trial}"
+        shutil.copytree(out / "ppo", run)
+        cfg = json.loads((run / "config.json").read_text())
+        cfg["args"]["set"] = f"gamma={gamma},policy_kwargs=dict(net_arch=[64, 64])"
+        (run / "config.json").write_text(json.dumps(cfg))
+    readme = tmp_path / "README.md"
+    readme.write_text("a\n<!-- search:begin -->\nold\n<!-- search:end -->\nb\n")
+    _in("results", "--search", tmp_path / "search", "--runs", "", "--episodes", 1, "--out",
+        tmp_path / "res", "--readme", readme, "--archive", tmp_path / "arch" / "runs")
+    md = (tmp_path / "res" / "search.md").read_text()
+    rows = [line for line in md.splitlines() if line.startswith("| ")]
+    assert rows[0].startswith("| rank | gamma | policy_kwargs |")
+    assert len(rows) == 3 and {r.split("|")[-2].strip() for r in rows[1:]} == {"a0001", "b0002"}
+    assert "`0.995`" in md and "`dict(net_arch=[64, 64])`" in md and "2 trials" in md
+    text = readme.read_text()
+    assert "old" not in text and md in text and text.endswith("b\n")
+    assert (tmp_path / "arch" / "search" / "FlexAirshipPitch-v2" / "ppo_s0_ta0001" /
+            "config.json").exists()
+    # no main tables were made (--runs "")
+    assert not (tmp_path / "res" / "results.md").exists()
+
+
 def test_ray_tune_sweep_writes_run_folders_and_skips_finished_ones(tmp_path):
     pytest.importorskip("ray.tune")
     args = ("--algos", "ppo", "--envs", "FlexAirshipSpeed-v0", "--seeds", "0,1",
