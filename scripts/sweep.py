@@ -152,7 +152,7 @@ def trial_fn(cfg: dict) -> None:
         tune.report({"eval_return": mean_return, "timesteps": steps})
 
     train.train(args, after_eval=after_eval)
-    tune.report({"eval_return": last["eval_return"], "done": True})
+    tune.report({"eval_return": last["eval_return"], "done": True, "niceness": os.nice(0)})
 
 
 def sweep(args: Args):
@@ -191,6 +191,10 @@ def sweep(args: Args):
         space["hyperparameters"] = parse_search(args.search)
     env_vars = dict(THREAD_VARS, PYTHONPATH=os.pathsep.join(
         [str(ROOT), str(ROOT / "scripts"), os.environ.get("PYTHONPATH", "")]))
+    # Ray starts its workers at nice 15 by default, so beside any other work on the same cores
+    # the trials crawl; at 0 they share the cores fairly (in-process Ray; a cluster's nodes
+    # take the variable from the environment of their `ray start`)
+    os.environ.setdefault("RAY_worker_niceness", "0")
     if args.address:
         ray.init(address=args.address, runtime_env={"env_vars": env_vars})
     else:
@@ -226,6 +230,7 @@ def main(argv=None) -> int:
         cfg = r.config
         print(f"{cfg['env']:<24} {cfg['algo']:<4} seed {cfg['seed']}  eval_return "
               f"{m.get('eval_return', float('nan')):.1f}"
+              + (f"  niceness {m['niceness']}" if "niceness" in m else "")
               + (f"  {cfg['hyperparameters']}" if "hyperparameters" in cfg else ""))
     if errors:
         print(f"{len(errors)} trial(s) failed; first error: {errors[0]}", file=sys.stderr)

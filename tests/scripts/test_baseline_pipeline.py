@@ -110,8 +110,6 @@ def test_evaluate_compares_several_policies(tmp_path):
     assert sum(line.startswith("| ") for line in lines) == 3      # header and 2 rows
 
 
-@pytest.mark.slow   # ~1.5 min: Ray starts twice (run by .ci/run after the default tests)
-
 def test_search_table_from_trial_folders(demo_dir, tmp_path):
     """results.py --search: a Ray Tune search's trial folders, their sampled values and
     scores, best first, into search.md and the README's search markers; archived."""
@@ -140,6 +138,7 @@ def test_search_table_from_trial_folders(demo_dir, tmp_path):
     assert not (tmp_path / "res" / "results.md").exists()
 
 
+@pytest.mark.slow   # ~1.5 min: Ray starts twice (run by .ci/run after the default tests)
 def test_ray_tune_sweep_writes_run_folders_and_skips_finished_ones(tmp_path):
     pytest.importorskip("ray.tune")
     args = ("--algos", "ppo", "--envs", "FlexAirshipSpeed-v0", "--seeds", "0,1",
@@ -152,6 +151,8 @@ def test_ray_tune_sweep_writes_run_folders_and_skips_finished_ones(tmp_path):
     done = [line for line in out.splitlines()
             if line.startswith("FlexAirshipSpeed-v0") and "eval_return" in line]
     assert len(done) == 2
+    # the trials ran at normal priority (Ray's default worker niceness is 15)
+    assert all("niceness 0" in line for line in done)
     stamp = (tmp_path / "FlexAirshipSpeed-v0" / "ppo_s0" / "model.zip").stat().st_mtime
     _run("sweep.py", *args)
     assert (tmp_path / "FlexAirshipSpeed-v0" / "ppo_s0" / "model.zip").stat().st_mtime == stamp
