@@ -21,11 +21,12 @@ reports ``eval_return`` (the mean return of each evaluation) to Tune; searches r
 its last value.
 
 ``--search`` takes ``key=fn(args)`` with fn one of Tune's ``uniform``, ``loguniform``,
-``choice``, ``randint`` (values read as YAML, split at the commas outside brackets and quotes,
-as ``train.py --set`` does: ``"policy_kwargs=choice('dict(net_arch=[64, 64])',
-'dict(net_arch=[256, 256])')"``; the sampled values reach ``train.py`` through ``--set``, whose
-expression strings are parsed, never evaluated). Ray is the optional ``sweep`` extra:
-``pip install 'airship_gym[sweep]'``.
+``choice``, ``randint``, or ``grid`` (Tune's ``grid_search``: every value in turn, so that
+``grid`` keys give each combination once, where ``choice`` draws with repeats) (values read as
+YAML, split at the commas outside brackets and quotes, as ``train.py --set`` does:
+``"policy_kwargs=choice('dict(net_arch=[64, 64])', 'dict(net_arch=[256, 256])')"``; the sampled
+values reach ``train.py`` through ``--set``, whose expression strings are parsed, never
+evaluated). Ray is the optional ``sweep`` extra: ``pip install 'airship_gym[sweep]'``.
 """
 
 from __future__ import annotations
@@ -75,7 +76,7 @@ class Args:
     """trials at once (0: as many as the CPUs allow)"""
 
 
-_FN = re.compile(r"^(uniform|loguniform|choice|randint)\((.*)\)$")
+_FN = re.compile(r"^(uniform|loguniform|choice|randint|grid)\((.*)\)$")
 # a float without a decimal point (1e-4), which PyYAML reads as a string
 _EXP = re.compile(r"^[-+]?\d+[eE][-+]?\d+$")
 
@@ -102,12 +103,15 @@ def parse_search(text: str) -> dict:
         m = _FN.match(v.strip())
         if not sep or not k.strip() or not m:
             raise ConfigError(f"--search wants key=fn(args) with fn in uniform, loguniform, "
-                              f"choice, randint; got {item!r}")
+                              f"choice, randint, grid; got {item!r}")
         try:
             vals = [_value(a) for a in split_top_level(m.group(2))]
         except yaml.YAMLError as exc:
             raise ConfigError(f"--search {k.strip()}: {m.group(2)!r} are not YAML values "
                               f"({str(exc).splitlines()[0]})") from None
+        if m.group(1) == "grid":            # every value, once per sample
+            space[k.strip()] = tune.grid_search(vals)
+            continue
         fn = getattr(tune, m.group(1))
         space[k.strip()] = fn(vals) if m.group(1) == "choice" else fn(*vals)
     return space

@@ -217,8 +217,12 @@ def test_sweep_search_splits_like_set_and_its_values_round_trip():
     assert space["policy_kwargs"].categories == ["dict(net_arch=[64, 64])",
                                                  "dict(net_arch=[256,256])"]
     assert space["n_epochs"].categories == [5, 10]
+    assert sweep.parse_search("gamma=grid(0.99,0.995)") == {"gamma": {"grid_search":
+                                                                      [0.99, 0.995]}}
     with pytest.raises(ConfigError):
         sweep.parse_search("n_epochs=choice(5,[10)")
+    with pytest.raises(ConfigError, match="grid"):
+        sweep.parse_search("n_epochs=sample(5,10)")
     # a trial's sampled values come back through --set unchanged
     hp = {"learning_rate": 1e-05, "gamma": 0.98, "n_epochs": 5,
           "policy_kwargs": "dict(net_arch=[64, 64])"}
