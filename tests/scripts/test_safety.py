@@ -167,9 +167,12 @@ def test_parse_kwargs_wants_a_dict_of_plain_data():
 def test_the_repository_configs_parse():
     import yaml
 
-    for algo in train.ALGOS:
-        for env_id in yaml.safe_load((ROOT / "configs" / "train" / f"{algo}.yml").read_text()):
-            env_kw, norm_kw, hp = train.zoo_settings(train.load_config(algo, env_id))
+    files = sorted((ROOT / "configs" / "train").glob("*.yml"))
+    # every algorithm's file, and the others (ppo_tuned.yml, for --config)
+    assert {f.stem for f in files} >= set(train.ALGOS) | {"ppo_tuned"}
+    for f in files:
+        for env_id in yaml.safe_load(f.read_text()):
+            env_kw, norm_kw, hp = train.zoo_settings(train.load_config("", env_id, f))
             assert isinstance(env_kw, dict) and isinstance(norm_kw, dict)
     env_kw, norm_kw, hp = train.zoo_settings(train.load_config("sac", "FlexAirshipPitch-v0"))
     assert env_kw == {"reward_weights": {"failure": 0.2}}
