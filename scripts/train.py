@@ -369,6 +369,8 @@ def train(args: Args, after_eval=None) -> Path:
                      best_model_save_path=str(run / "eval"), deterministic=True,
                      callback_after_eval=_AfterEval(after_eval) if after_eval else None),
     ]
+    if last is not None:
+        _keep_evaluations(callbacks[-1], run / "eval" / "evaluations.npz", done)
     # whole iterations, so that the run (and the progress bar) ends at the count it shows
     remaining = max(0, whole_rollouts(int(cfg["n_timesteps"]), rollout_steps(args.algo, cfg))
                     - done)
@@ -389,6 +391,25 @@ def train(args: Args, after_eval=None) -> Path:
     meta["timesteps"] = int(model.num_timesteps)
     (run / "meta.json").write_text(json.dumps(meta, indent=1))
     return run
+
+
+def _keep_evaluations(cb, log: Path, upto: int) -> None:
+    """A resumed run's EvalCallback starts from the evaluations logged up to ``upto`` steps
+    (the checkpoint) and their best mean, so that its ``evaluations.npz`` (the learning curve)
+    keeps them: SB3's callback starts empty and rewrites the file at its first evaluation."""
+    if not log.exists():
+        return
+    import numpy as np
+
+    with np.load(log) as z:
+        keep = z["timesteps"] <= upto
+        cb.evaluations_timesteps = [int(t) for t in z["timesteps"][keep]]
+        cb.evaluations_results = [list(r) for r in z["results"][keep]]
+        cb.evaluations_length = [list(n) for n in z["ep_lengths"][keep]]
+        if "successes" in z.files:
+            cb.evaluations_successes = [list(x) for x in z["successes"][keep]]
+    if cb.evaluations_results:        # eval/best_model.zip is replaced only by a better one
+        cb.best_mean_reward = max(float(np.mean(r)) for r in cb.evaluations_results)
 
 
 def _steps(path: Path) -> int:

@@ -81,6 +81,9 @@ def test_sac_trains_and_resumes_an_interrupted_run(tmp_path):
     (run / "model.zip").unlink()
     (run / "vecnormalize.pkl").unlink()
     _train(*sac, "--timesteps", "600", "--resume", str(run))
+    # the learning curve keeps the evaluations before the checkpoint (SB3's EvalCallback
+    # would start empty and rewrite the file)
+    assert np.load(run / "eval" / "evaluations.npz")["timesteps"].tolist() == [200, 400, 600]
     with open(ck / "model_replay_buffer_600_steps.pkl", "rb") as fh:
         buf = pickle.load(fh)
     # the resumed learner kept the earlier transitions. SB3 runs the callbacks of a step
