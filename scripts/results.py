@@ -363,7 +363,10 @@ def search_table(root: Path, episodes: int, archive: str = "") -> str:
         keys = sorted({k for row in rows for k in row["sampled"]})
         cols = ["rank", *keys, "last eval return (3 ep., Tune's metric)",
                 f"normalised ({episodes} suite ep.)", "return", "wrinkled", "trial"]
-        lines = [f"**{env_id}**: {len(rows)} trials, {rows[0]['steps']:,} steps each "
+        steps = sorted({row["steps"] for row in rows})
+        lines = [f"**{env_id}**: {len(rows)} trials, "
+                 + (f"{steps[0]:,}" if len(steps) == 1 else f"{steps[0]:,}-{steps[-1]:,}")
+                 + " steps each "
                  f"(zero-action {ref['zero']:.1f}, LQR {ref['lqr']:.1f} on the same "
                  "episodes)", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
         for i, row in enumerate(rows, 1):

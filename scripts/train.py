@@ -295,6 +295,12 @@ def train(args: Args, after_eval=None) -> Path:
 
     if resume:
         run = resume
+        f = run / "config.json"
+        if f.is_file():     # the hyperparameters this segment trains with, and its arguments
+            saved = json.loads(f.read_text())
+            saved["hyperparameters"] = cfg
+            saved["resumes"] = [*saved.get("resumes", []), asdict(args)]
+            f.write_text(json.dumps(saved, indent=1))
     else:
         run = Path(args.out) if args.out else (
             ROOT / "runs" / args.env / f"{args.algo}_s{args.seed}_{time.strftime('%Y%m%d-%H%M%S')}")

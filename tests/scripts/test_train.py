@@ -84,6 +84,10 @@ def test_sac_trains_and_resumes_an_interrupted_run(tmp_path):
     # the learning curve keeps the evaluations before the checkpoint (SB3's EvalCallback
     # would start empty and rewrite the file)
     assert np.load(run / "eval" / "evaluations.npz")["timesteps"].tolist() == [200, 400, 600]
+    # config.json records what the resumed segment trained with (--timesteps 600)
+    cfg = json.loads((run / "config.json").read_text())
+    assert cfg["hyperparameters"]["n_timesteps"] == 600 and cfg["args"]["timesteps"] == 400
+    assert [r["timesteps"] for r in cfg["resumes"]] == [600]
     with open(ck / "model_replay_buffer_600_steps.pkl", "rb") as fh:
         buf = pickle.load(fh)
     # the resumed learner kept the earlier transitions. SB3 runs the callbacks of a step
