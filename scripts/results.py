@@ -169,16 +169,27 @@ def aggregate(algo: str, runs: list[Path], evals: list[dict]) -> dict:
     return row
 
 
+def common_grid(curves: list) -> tuple[np.ndarray, np.ndarray]:
+    """The runs' learning curves on one grid of steps, (steps, returns per run): the steps of
+    the run with the most evaluations within the range every run covers, each curve linearly
+    interpolated onto them. Runs on the same grid are taken as they are (cut to the
+    shortest); a run resumed by an older train.py evaluated on other steps."""
+    lo = max(float(c[0][0]) for c in curves)
+    hi = min(float(c[0][-1]) for c in curves)
+    t = max((c[0] for c in curves), key=len)
+    t = t[(t >= lo) & (t <= hi)]
+    return t, np.array([np.interp(t, c[0], c[1]) for c in curves])
+
+
 def first_above(curves: list, level: float) -> int | None:
     """The first evaluation step at which the mean over the runs' learning curves exceeds
-    ``level`` (None if it never does; curves cut to the shortest)."""
-    curves = [c for c in curves if c is not None]
+    ``level`` (None if it never does; on ``common_grid``)."""
+    curves = [c for c in curves if c is not None and len(c[0])]
     if not curves:
         return None
-    n = min(len(c[0]) for c in curves)
-    mean = np.mean([c[1][:n] for c in curves], axis=0)
-    above = np.flatnonzero(mean > level)
-    return int(curves[0][0][above[0]]) if above.size else None
+    t, Y = common_grid(curves)
+    above = np.flatnonzero(Y.mean(axis=0) > level)
+    return int(t[above[0]]) if above.size else None
 
 
 BOOTSTRAP_REPS = 20000      # stratified-bootstrap resamples (rliable recommends >= 2000)
@@ -298,12 +309,11 @@ def plot_curves(envs: dict, classical: dict, path: Path) -> Path:
     fig, axes = plt.subplots(1, len(ids), figsize=(4.6 * len(ids), 3.4), squeeze=False)
     for ax, env_id in zip(axes[0], ids, strict=True):
         for j, (algo, runs) in enumerate(sorted(envs[env_id].items())):
-            curves = [c for c in (learning_curve(r) for r in runs) if c is not None]
+            curves = [c for c in (learning_curve(r) for r in runs)
+                      if c is not None and len(c[0])]
             if not curves:
                 continue
-            n = min(len(c[0]) for c in curves)
-            t = curves[0][0][:n]
-            Y = np.array([c[1][:n] for c in curves])
+            t, Y = common_grid(curves)
             ax.plot(t, Y.mean(axis=0), color=f"C{j}", lw=1.2,
                     label=f"{algo.upper()} (mean of {len(curves)})")
             ax.fill_between(t, Y.min(axis=0), Y.max(axis=0), color=f"C{j}", alpha=0.25,

@@ -24,7 +24,9 @@ ids ``FlexAirshipPitchSafe-v0``, ``FlexAirshipGustSafe-v0``); the final multipli
 ``lagrange.json``. ``--resume DIR`` continues a run from its latest checkpoint, with that
 checkpoint's statistics and replay buffer and the hyperparameters in its ``config.json`` (those
 it was started with, ``--set`` and ``--config`` included; ``--timesteps`` and ``--set`` given
-with ``--resume`` still override them).
+with ``--resume`` still override them), and with its evaluation and checkpoint schedule
+(``--eval_freq``, ``--eval_episodes``, ``--checkpoint_freq`` unless given again), counted from
+the run's start: the evaluations stay on multiples of ``--eval_freq``.
 
 ``--set`` overrides hyperparameters, ``"key=value,key=value"``, split at the commas outside
 brackets and quotes (``--set "policy_kwargs=dict(net_arch=[64, 64]),learning_starts=200"``);
@@ -46,7 +48,7 @@ import shutil
 import subprocess
 import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -70,12 +72,12 @@ class Args:
     """training steps (0: the config's n_timesteps)"""
     n_envs: int = 0
     """airships trained in parallel (0: the config's n_envs)"""
-    eval_freq: int = 20000
-    """environment steps between evaluations"""
-    eval_episodes: int = 3
-    """episodes per evaluation (from the evaluation suite)"""
-    checkpoint_freq: int = 50000
-    """environment steps between checkpoints"""
+    eval_freq: int = 0
+    """environment steps between evaluations (0: 20000, or with --resume the run's own)"""
+    eval_episodes: int = 0
+    """episodes per evaluation, from the evaluation suite (0: 3, or with --resume the run's)"""
+    checkpoint_freq: int = 0
+    """environment steps between checkpoints (0: 50000, or with --resume the run's own)"""
     out: str = ""
     """run folder (default runs/<env>/<algo>_s<seed>_<time>)"""
     resume: str = ""
@@ -94,6 +96,8 @@ class Args:
 
 ALGOS = ("ppo", "sac", "tqc", "crossq", "ppo_lag")
 OFF_POLICY = ("sac", "tqc", "crossq")   # with a replay buffer (saved with the checkpoints)
+# the callbacks' schedule: its defaults (0 on the command line), or a resumed run's own
+SCHEDULE = {"eval_freq": 20000, "eval_episodes": 3, "checkpoint_freq": 50000}
 _RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs", "lambda_lr")
 
 
@@ -175,15 +179,16 @@ def apply_set(cfg: dict, text: str) -> dict:
     return cfg
 
 
-def resumed_config(run: Path, args: Args) -> dict | None:
-    """The hyperparameters a run folder was started with (its ``config.json``), or None for
-    a folder without one (not written by this script); ConfigError if it was another
-    algorithm or id than ``args`` asks for."""
+def resumed_config(run: Path, args: Args) -> tuple[dict | None, dict]:
+    """The hyperparameters a run folder was started with (its ``config.json``) and its
+    evaluation and checkpoint schedule (``SCHEDULE``'s keys), or (None, {}) for a folder
+    without one (not written by this script); ConfigError if it was another algorithm or id
+    than ``args`` asks for."""
     from _safety import ConfigError
 
     f = run / "config.json"
     if not f.is_file():
-        return None
+        return None, {}
     try:
         saved = json.loads(f.read_text())
         cfg, was = dict(saved["hyperparameters"]), saved["args"]
@@ -194,7 +199,7 @@ def resumed_config(run: Path, args: Args) -> dict | None:
         if was.get(key) != getattr(args, key):
             raise ConfigError(f"--resume {run}: the run is --{key} {was.get(key)!r}, "
                               f"not {getattr(args, key)!r}")
-    return cfg
+    return cfg, {k: was[k] for k in SCHEDULE if isinstance(was.get(k), int) and was[k] > 0}
 
 
 def zoo_settings(cfg: dict) -> tuple[dict, dict | None, dict]:
@@ -265,7 +270,10 @@ def train(args: Args, after_eval=None) -> Path:
 
     if args.algo not in ALGOS:
         raise ConfigError(f"algo must be one of {ALGOS}, got {args.algo!r}")
-    cfg = resumed_config(Path(args.resume), args) if args.resume else None
+    cfg, schedule = resumed_config(Path(args.resume), args) if args.resume else (None, {})
+    # a resumed run keeps its evaluation and checkpoint schedule unless it is given again
+    args = replace(args, **{k: getattr(args, k) or schedule.get(k, v)
+                            for k, v in SCHEDULE.items()})
     if cfg is None:
         cfg = load_config(args.algo, args.env, args.config)
     if args.timesteps:
@@ -377,6 +385,11 @@ def train(args: Args, after_eval=None) -> Path:
     ]
     if last is not None:
         _keep_evaluations(callbacks[-1], run / "eval" / "evaluations.npz", done)
+        # the schedule counts from the run's start, not the resume's: evaluations and
+        # checkpoints stay on multiples of their frequencies, so that the seeds' learning
+        # curves share one grid (scripts/results.py averages them step by step)
+        for cb in callbacks:
+            cb.n_calls = done // n
     # whole iterations, so that the run (and the progress bar) ends at the count it shows
     remaining = max(0, whole_rollouts(int(cfg["n_timesteps"]), rollout_steps(args.algo, cfg))
                     - done)

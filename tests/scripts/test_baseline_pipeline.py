@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from _inprocess import run_script
 
@@ -97,6 +98,24 @@ def test_results_table_from_run_folders(demo_dir, tmp_path):
         text.endswith("rest\n")
     # the suite evaluation is cached in the run folder
     assert list((runs / "ppo_s0").glob("suite_eval_v*_1.json"))
+
+
+def test_learning_curves_on_different_evaluation_grids_are_aligned_by_step():
+    """Runs evaluated on other steps (one resumed by an older train.py, off its grid) are
+    averaged step by step, not index by index: results.py interpolates them onto one grid."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import results
+
+    on_grid = (np.array([2e4, 4e4, 6e4, 8e4, 1e5]), np.array([0.0, 2.0, 4.0, 6.0, 8.0]))
+    resumed = (np.array([2e4, 5e4, 7e4, 9e4]), np.array([0.0, 3.0, 5.0, 7.0]))
+    t, Y = results.common_grid([on_grid, resumed])
+    # the common range ends at the resumed run's last evaluation (9e4)
+    assert t.tolist() == [2e4, 4e4, 6e4, 8e4]
+    # 4e4 is 2/3 of the way from 2e4 to 5e4 on the resumed run: 2.0 (index by index: 3.0)
+    np.testing.assert_allclose(Y[1], [0.0, 2.0, 4.0, 6.0])
+    # the mean first exceeds 2.2 at 6e4 (index by index it would be 4e4: (2 + 3) / 2 > 2.2)
+    assert results.first_above([on_grid, resumed], 2.2) == 60000
+    assert results.first_above([on_grid, resumed], 9.0) is None
 
 
 def test_evaluate_compares_several_policies(tmp_path):

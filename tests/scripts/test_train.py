@@ -64,12 +64,14 @@ def test_ppo_trains_resumes_and_evaluates(tmp_path):
 
 def test_sac_trains_and_resumes_an_interrupted_run(tmp_path):
     sac = ("--algo", "sac", "--env", "FlexAirshipSpeed-v0", "--n_envs", "2", "--set",
-           "learning_starts=100,buffer_size=5000,env_kwargs=dict(episode_seconds=20.0)",
-           "--eval_freq", "200", "--eval_episodes", "1", "--checkpoint_freq", "200")
-    run = _train(*sac, "--timesteps", "400", "--out", str(tmp_path / "sac"))
+           "learning_starts=100,buffer_size=5000,env_kwargs=dict(episode_seconds=20.0)")
+    # an evaluation every 300 steps, checkpoints every 200: the resume below, from 400, is
+    # between two evaluations
+    run = _train(*sac, "--eval_freq", "300", "--eval_episodes", "1", "--checkpoint_freq", "200",
+                 "--timesteps", "400", "--out", str(tmp_path / "sac"))
     cfg = json.loads((run / "config.json").read_text())
     assert cfg["hyperparameters"]["learning_starts"] == 100
-    # env_kwargs reach the envs: 20 s episodes (200 steps) in the evaluation after 200 steps
+    # env_kwargs reach the envs: 20 s episodes (200 steps) in the evaluation after 300 steps
     assert json.loads((run / "meta.json").read_text())["timesteps"] >= 400
     ev = np.load(run / "eval" / "evaluations.npz")
     assert ev["ep_lengths"].size >= 1 and ev["ep_lengths"].max() == 200
@@ -80,10 +82,13 @@ def test_sac_trains_and_resumes_an_interrupted_run(tmp_path):
     # an interrupted run: no final model or statistics; resume from the checkpoint at 400
     (run / "model.zip").unlink()
     (run / "vecnormalize.pkl").unlink()
+    # without --eval_freq / --checkpoint_freq: the run's own schedule
     _train(*sac, "--timesteps", "600", "--resume", str(run))
     # the learning curve keeps the evaluations before the checkpoint (SB3's EvalCallback
-    # would start empty and rewrite the file)
-    assert np.load(run / "eval" / "evaluations.npz")["timesteps"].tolist() == [200, 400, 600]
+    # would start empty and rewrite the file), and the next one is at 600 = 2 x 300 from the
+    # run's start (counted from the resume it would be at 700, and the default schedule,
+    # every 20000 steps, would make none)
+    assert np.load(run / "eval" / "evaluations.npz")["timesteps"].tolist() == [300, 600]
     # config.json records what the resumed segment trained with (--timesteps 600)
     cfg = json.loads((run / "config.json").read_text())
     assert cfg["hyperparameters"]["n_timesteps"] == 600 and cfg["args"]["timesteps"] == 400
