@@ -32,6 +32,7 @@ import csv
 import functools
 import json
 import os
+import re
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,7 +46,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _cli import parse_args  # noqa: E402
-from _safety import InputError, check_trusted  # noqa: E402
+from _safety import InputError, check_trusted, parse_expr, run_folder  # noqa: E402
 
 import airship_gym  # noqa: E402,F401  (registers the ids)
 from agents.controllers import make_policy  # noqa: E402
@@ -104,12 +105,19 @@ class _SB3Policy:
             p.parent.name if p.stem == "model" else f"{p.parent.parent.name}_best")
         # VecNormalize statistics saved beside the model by scripts/train.py
         self.norm = None
-        stats = Path(path).with_name("vecnormalize.pkl")
+        stats = norm_stats_file(path)
         if stats.exists():
             import pickle
 
             with open(stats, "rb") as fh:
                 self.norm = pickle.load(fh)
+        elif (how := run_normalises(path)) is not None:
+            raise InputError(
+                f"{path}: its run normalises the observations (config.json: normalize {how}), "
+                f"but this model's VecNormalize statistics ({stats.name} beside it) are "
+                "missing, and without them the policy would be scored on raw observations. "
+                "Runs trained before eval/vecnormalize.pkl was written have them only for "
+                "model.zip and checkpoints/model_<N>_steps.zip: evaluate one of those")
 
     def reset(self, env):
         pass
@@ -118,6 +126,32 @@ class _SB3Policy:
         if self.norm is not None:
             obs = self.norm.normalize_obs(obs)
         return self.model.predict(obs, deterministic=True)[0]
+
+
+def norm_stats_file(path: str | Path) -> Path:
+    """The VecNormalize statistics that belong to a model file of scripts/train.py:
+    ``checkpoints/model_<N>_steps.zip`` has ``model_vecnormalize_<N>_steps.pkl`` (SB3's
+    CheckpointCallback), ``model.zip`` and ``eval/best_model.zip`` a ``vecnormalize.pkl``
+    beside them (the final statistics, and those of the best evaluation)."""
+    p = Path(path)
+    m = re.fullmatch(r"(.+)_(\d+)_steps\.zip", p.name)
+    return p.with_name(f"{m[1]}_vecnormalize_{m[2]}_steps.pkl" if m else "vecnormalize.pkl")
+
+
+def run_normalises(path: str | Path) -> str | None:
+    """The ``normalize`` setting of the model's run (its ``config.json``, as text) when the
+    run normalised the observations, else None (no run folder, or no normalisation)."""
+    run = run_folder(path)
+    cfg = run / "config.json" if run is not None else None
+    if cfg is None or not cfg.is_file():
+        return None
+    try:
+        norm = json.loads(cfg.read_text()).get("hyperparameters", {}).get("normalize", False)
+    except (OSError, UnicodeDecodeError, ValueError, AttributeError) as exc:
+        raise InputError(f"{cfg} is not readable JSON ({exc})") from None
+    parsed = parse_expr(norm, "normalize") if isinstance(norm, str) else norm
+    on = parsed.get("norm_obs", True) if isinstance(parsed, dict) else bool(parsed)
+    return repr(norm) if on else None
 
 
 def _is_model(spec: str) -> bool:

@@ -16,7 +16,8 @@ Every run folder (``runs/<env>/<algo>_s<seed>_<time>/`` or ``--out``) holds: ``c
 ``meta.json`` (git hash, seed, command line, versions), ``model.zip``, ``vecnormalize.pkl``,
 ``checkpoints/`` (with the VecNormalize statistics of each, the off-policy learners' latest
 replay buffer and PPO-Lagrangian's multiplier, ``lagrange_<steps>_steps.json``),
-``eval/`` and ``tb/``.
+``eval/`` (the evaluations, ``best_model.zip`` and, with normalisation, the
+``vecnormalize.pkl`` it was evaluated with) and ``tb/``.
 
 ``ppo_lag`` trains PPO on ``(r - lambda cost) / (1 + lambda)`` with lambda learned from the
 episode cost against the id's ``cost_budget`` (``lambda_lr`` in the config; the constrained
@@ -381,6 +382,7 @@ def train(args: Args, after_eval=None) -> Path:
         EvalCallback(eval_env, n_eval_episodes=args.eval_episodes,
                      eval_freq=max(1, args.eval_freq // n), log_path=str(run / "eval"),
                      best_model_save_path=str(run / "eval"), deterministic=True,
+                     callback_on_new_best=_SaveBestNorm(run / "eval" / "vecnormalize.pkl"),
                      callback_after_eval=_AfterEval(after_eval) if after_eval else None),
     ]
     if last is not None:
@@ -493,6 +495,23 @@ def _lagrange_callbacks(penalty, cfg: dict, ck: Path, save_every: int) -> list:
             return True
 
     return [LagrangeUpdate(penalty, lr=float(cfg.get("lambda_lr", 0.05))), SaveLambda()]
+
+
+def _SaveBestNorm(path: Path):
+    """Saves the evaluation's VecNormalize statistics beside ``eval/best_model.zip`` each time
+    EvalCallback saves a new best model, so that the two are scored together
+    (scripts/evaluate.py); nothing without normalisation."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    class SaveBestNorm(BaseCallback):
+        def _on_step(self) -> bool:
+            env = self.parent.eval_env
+            if isinstance(env, VecNormalize):
+                env.save(str(path))
+            return True
+
+    return SaveBestNorm()
 
 
 def _AfterEval(fn):

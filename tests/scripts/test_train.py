@@ -60,6 +60,31 @@ def test_ppo_trains_resumes_and_evaluates(tmp_path):
                            "FlexAirshipSpeed-v0", "--episodes", 1, "--json")
     out = json.loads(stdout)
     assert np.isfinite(out["mean_return"]) and out["episodes"] == 1
+    _check_model_statistics(run)
+
+
+def _check_model_statistics(run: Path):
+    """Every model file of a normalised run is scored with its own VecNormalize statistics:
+    a checkpoint with the checkpoint's, eval/best_model.zip with those of its evaluation; a
+    model whose statistics are missing is refused with a message (not scored on raw
+    observations)."""
+    from _inprocess import _module
+
+    policy = _module("evaluate")._SB3Policy
+
+    def count(f):
+        with open(f, "rb") as fh:
+            return pickle.load(fh).obs_rms.count
+
+    ck = run / "checkpoints"
+    assert policy(ck / "model_512_steps.zip").norm.obs_rms.count == \
+        count(ck / "model_vecnormalize_512_steps.pkl") < count(run / "vecnormalize.pkl")
+    best = run / "eval" / "best_model.zip"
+    assert policy(best).norm.obs_rms.count == count(run / "eval" / "vecnormalize.pkl") > 0
+    (run / "eval" / "vecnormalize.pkl").unlink()
+    _, err = run_script("evaluate", "--policy", best, "--env", "FlexAirshipSpeed-v0",
+                        "--episodes", 1, "--json", expect=2)
+    assert "normalises the observations" in err and "vecnormalize.pkl" in err
 
 
 def test_sac_trains_and_resumes_an_interrupted_run(tmp_path):
