@@ -7,6 +7,14 @@ read into ``data/added_mass_issue15/``. The test (``test_rollout_hash.py``) runs
 rollouts with an added-mass cache holding only those entries, so a fresh clone compares the
 same bits (a fresh BEM solve differs in its last bits, see ``test_v0_reproducible.py``).
 
+The bits also depend on the kind of CPU: NumPy picks its float64 math kernels by instruction
+set, so a host without AVX-512 computes the mode shapes one ulp off now and then, which gives
+another added-mass cache key (a BEM solve of its own) and other rollout bits. The file holds
+one set per kind of host: ``hashes`` and ``added_mass_entries`` from the host the hashes were
+first written on (an Intel Xeon, before issue 15's refactor), and ``other_hosts``, each
+written with ``--write-other LABEL`` by the same commit's code (91ac210) on another host; the
+test accepts a rollout that matches any one set, with the entries of all sets in its cache.
+
 What a hash covers, per step: the observation bytes (float32), the reward (float64), the
 terminated/truncated flags and the info values of ``INFO_KEYS`` (float64); per reset, the
 first observation."""
@@ -79,29 +87,46 @@ def all_hashes() -> dict[str, str]:
     return out
 
 
-def write() -> None:
-    """Run the rollouts with an empty added-mass cache (the BEM is solved afresh), store the
-    hashes and the entries the runs wrote."""
+def reference_sets(stored: dict) -> list[dict]:
+    """Every stored set (module docstring): ``{"hashes", "added_mass_entries"}``, the first
+    host's first."""
+    first = {"hashes": stored["hashes"], "added_mass_entries": stored["added_mass_entries"]}
+    return [first, *stored.get("other_hosts", [])]
+
+
+def write(other: str | None = None) -> None:
+    """Run the rollouts with an empty added-mass cache (the BEM is solved afresh) and store the
+    hashes and the entries the runs wrote: as the first set, or (``other``: a label naming the
+    host) as one of ``other_hosts``, keeping the rest of the file."""
     import os
     import tempfile
 
+    stored = json.loads(STORED.read_text()) if STORED.exists() else {}
     with tempfile.TemporaryDirectory() as tmp:
         os.environ["AIRSHIP_GYM_CACHE"] = tmp
         hashes = all_hashes()
         used = sorted((Path(tmp) / "added_mass").glob("added_mass_*.npz"))
         assert used, "the rollouts wrote no added-mass entry"
-        if ENTRIES.exists():
+        if other is None and ENTRIES.exists():
             shutil.rmtree(ENTRIES)
-        ENTRIES.mkdir(parents=True)
+        ENTRIES.mkdir(parents=True, exist_ok=True)
         for p in used:
             shutil.copy2(p, ENTRIES / p.name)
-    STORED.write_text(json.dumps({"hashes": hashes,
-                                  "added_mass_entries": [p.name for p in used]},
-                                 indent=1) + "\n")
+    names = [p.name for p in used]
+    if other is None:
+        stored = {"hashes": hashes, "added_mass_entries": names}
+    else:
+        rest = [s for s in stored.get("other_hosts", []) if s.get("host") != other]
+        stored["other_hosts"] = [*rest, {"host": other, "hashes": hashes,
+                                         "added_mass_entries": names}]
+    STORED.write_text(json.dumps(stored, indent=1) + "\n")
     print(json.dumps(hashes, indent=1))
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] != ["--write"]:
-        sys.exit("usage: python -m tests.envs.rollout_hash --write")
-    write()
+    if sys.argv[1:2] == ["--write"] and len(sys.argv) == 2:
+        write()
+    elif sys.argv[1:2] == ["--write-other"] and len(sys.argv) == 3:
+        write(sys.argv[2])
+    else:
+        sys.exit("usage: python -m tests.envs.rollout_hash --write | --write-other LABEL")

@@ -8,6 +8,8 @@ import pytest
 import rollout_hash as rh  # tests/envs/rollout_hash.py (pytest puts this folder on sys.path)
 
 STORED = json.loads(rh.STORED.read_text())
+SETS = rh.reference_sets(STORED)          # one per kind of host (rollout_hash.py)
+ENTRIES = sorted({n for s in SETS for n in s["added_mass_entries"]})
 
 
 @pytest.fixture(scope="module")
@@ -18,7 +20,7 @@ def stored_cache(tmp_path_factory):
 
     root = tmp_path_factory.mktemp("am_cache")
     (root / "added_mass").mkdir()
-    for name in STORED["added_mass_entries"]:
+    for name in ENTRIES:
         shutil.copy2(rh.ENTRIES / name, root / "added_mass" / name)
     mp = pytest.MonkeyPatch()
     mp.setenv("AIRSHIP_GYM_CACHE", str(root))
@@ -28,7 +30,7 @@ def stored_cache(tmp_path_factory):
 
 def _no_new_entries(root):
     now = sorted(p.name for p in (root / "added_mass").glob("added_mass_*.npz"))
-    new = sorted(set(now) - set(STORED["added_mass_entries"]))
+    new = sorted(set(now) - set(ENTRIES))
     assert not new, ("the rollouts solved an added-mass entry that is not stored (a changed "
                      f"airship file, mode shapes or capytaine version): {new}")
 
@@ -37,10 +39,10 @@ def _no_new_entries(root):
 def test_single_env_rollout_bit_identical(stored_cache, env_id):
     got = rh.single_env_hash(env_id)
     _no_new_entries(stored_cache)
-    assert got == STORED["hashes"][env_id]
+    assert got in [s["hashes"][env_id] for s in SETS]
 
 
 def test_vector_env_rollout_bit_identical(stored_cache):
     got = rh.vector_env_hash()
     _no_new_entries(stored_cache)
-    assert got == STORED["hashes"]["vector:FlexAirship-v1"]
+    assert got in [s["hashes"]["vector:FlexAirship-v1"] for s in SETS]
