@@ -15,7 +15,8 @@ rigid and on the flexible model) on the same episodes, and writes to ``--out``:
   on the same episodes, per training seed) as the interquartile mean over the seeds with a
   stratified-bootstrap 95 % confidence interval (rliable, Agarwal et al. 2021), the
   probability of improvement over PID, the per-seed scores, the suite metrics, and the
-  compute (samples and wall-clock per run, the machine); on the constrained ids also the
+  compute (samples and wall-clock per run, the machine: each host with its seeds and its
+  own wall-clock when the seeds ran on several); on the constrained ids also the
   episode cost against the budget, per seed. Classical rows: their suite means.
 * ``results.json``: every number of the tables, per run and per controller.
 * ``performance_profiles.png``: rliable's performance profiles (fraction of runs above each
@@ -144,6 +145,18 @@ def _metric_keys(summaries):
     return [k for k, *_ in evaluate.TABLE_COLUMNS if all(k in s for s in summaries)]
 
 
+def _machine(meta: dict) -> str:
+    """A run's host as train.py recorded it: CPU model, architecture, cores, threads."""
+    th = meta.get("threads", {})
+    return (f"{meta.get('cpu') or 'CPU model not recorded'} ({meta.get('machine', '')}, "
+            f"threads torch {th.get('torch', '?')}, numba {th.get('numba', '?')})")
+
+
+def _minutes(metas: list[dict]) -> float:
+    secs = [m["train_seconds"] for m in metas if "train_seconds" in m]
+    return float(np.mean(secs) / 60.0) if secs else float("nan")
+
+
 def aggregate(algo: str, runs: list[Path], evals: list[dict]) -> dict:
     """One learned row: over-seed mean and std of the per-seed suite means."""
     metas = [json.loads((r / "meta.json").read_text()) for r in runs]
@@ -157,12 +170,17 @@ def aggregate(algo: str, runs: list[Path], evals: list[dict]) -> dict:
             row[k] = float(np.mean([e[k] for e in evals])) if k != "structural_failures" \
                 else int(sum(e[k] for e in evals))
     row["timesteps"] = int(np.mean([m.get("timesteps", 0) for m in metas]))
-    secs = [m["train_seconds"] for m in metas if "train_seconds" in m]
-    row["train_minutes"] = float(np.mean(secs) / 60.0) if secs else float("nan")
-    row["machine"] = (metas[0].get("cpu") or "CPU model not recorded") + \
-        f" ({metas[0].get('machine', '')}, "
-    row["machine"] += f"threads torch {metas[0].get('threads', {}).get('torch', '?')}, numba "
-    row["machine"] += f"{metas[0].get('threads', {}).get('numba', '?')})"
+    row["train_minutes"] = _minutes(metas)
+    # the machine of every seed: a row whose seeds ran on different hosts says so, with the
+    # wall-clock on each (the minutes of one host do not carry to another)
+    hosts: dict = {}
+    for m in metas:
+        hosts.setdefault(_machine(m), []).append(m)
+    row["machine"] = "; ".join(hosts)
+    each = "; ".join(f"{_minutes(ms):.1f} min on {h} for seed{'s' if len(ms) > 1 else ''} "
+                     + ", ".join(str(m.get("seed")) for m in ms) for h, ms in hosts.items())
+    row["compute"] = f"{row['train_minutes']:.1f} min wall-clock per run " + (
+        f"on {row['machine']}" if len(hosts) == 1 else f"({each})")
     row["git"] = sorted({m.get("git", "")[:10] for m in metas})
     row["per_seed"] = [{"run": r.name, "seed": m.get("seed"), **e}
                        for r, m, e in zip(runs, metas, evals, strict=True)]
@@ -223,6 +241,20 @@ def rliable_stats(scores: dict[str, np.ndarray], pid: float) -> dict:
 
 def plot_profiles(profiles: dict, path: Path) -> Path | None:
     """rliable performance profiles per task (``profiles``: env -> {algo: scores})."""
+    import matplotlib.pyplot as plt
+
+    fig = profile_figure(profiles)
+    if fig is None:
+        return None
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def profile_figure(profiles: dict):
+    """The figure of :func:`plot_profiles` (None without scores): one axis per task, a line
+    and a 95 % band per learner, the legend naming each line."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -248,12 +280,11 @@ def plot_profiles(profiles: dict, path: Path) -> Path | None:
             labelsize="small", ticklabelsize="small")
         ax.axvline(1.0, color="k", lw=0.8, ls="--")
         ax.set_title(env_id, fontsize=9)
-        ax.legend(list(mats), fontsize=7, loc="lower left")
+        # the labelled lines only: a list of names would be matched to the artists in drawing
+        # order (line, band, line, ...) and name the bands
+        ax.legend(fontsize=7, loc="lower left")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def table(env_id: str, learned: list[dict], classical: list[dict], stats: dict) -> str:
@@ -290,7 +321,7 @@ def table(env_id: str, learned: list[dict], classical: list[dict], stats: dict) 
         cells.append(f"{c['mean_control_effort']:.3f}")
         lines.append("| " + " | ".join(cells) + " |")
     notes = [f"{row['policy']}: {row['timesteps']:,} training steps per seed, "
-             f"{row['train_minutes']:.1f} min wall-clock per run on {row['machine']}; "
+             f"{row['compute']}; "
              + (f"mean evaluation return over the seeds first above zero-action's at "
                 f"{row['beats_zero_at']:,} steps" if row.get("beats_zero_at") is not None
                 else "mean evaluation return never above zero-action's")

@@ -118,6 +118,51 @@ def test_learning_curves_on_different_evaluation_grids_are_aligned_by_step():
     assert results.first_above([on_grid, resumed], 9.0) is None
 
 
+def test_a_row_of_seeds_from_two_hosts_names_both_with_their_wall_clock(tmp_path):
+    """Seeds trained on different machines (one CPU model per host): the compute note names
+    every host with its seeds and its own mean wall-clock, not the first seed's host alone."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import results
+
+    runs = []
+    for seed, cpu, secs in ((0, "CPU A", 600.0), (1, "CPU A", 900.0), (2, "CPU B", 300.0)):
+        run = tmp_path / f"tqc_s{seed}"
+        run.mkdir()
+        (run / "meta.json").write_text(json.dumps({
+            "seed": seed, "cpu": cpu, "machine": "x86_64, 2 cores", "train_seconds": secs,
+            "timesteps": 1000, "threads": {"torch": 1, "numba": 1}}))
+        runs.append(run)
+    evals = [{"mean_return": r, "episodes": 1} for r in (1.0, 2.0, 3.0)]
+    row = results.aggregate("tqc", runs, evals)
+    assert row["train_minutes"] == pytest.approx(10.0)
+    assert row["compute"] == (
+        "10.0 min wall-clock per run (12.5 min on CPU A (x86_64, 2 cores, threads torch 1, "
+        "numba 1) for seeds 0, 1; 5.0 min on CPU B (x86_64, 2 cores, threads torch 1, numba 1) "
+        "for seed 2)")
+    one = results.aggregate("tqc", runs[:2], evals[:2])
+    assert one["compute"] == ("12.5 min wall-clock per run on CPU A (x86_64, 2 cores, threads "
+                              "torch 1, numba 1)")
+
+
+def test_performance_profile_legend_names_each_learners_line():
+    """With three learners the legend names the three lines, in their colours (a list of
+    names matched to the artists in drawing order named the confidence bands instead)."""
+    import matplotlib.pyplot as plt
+
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import results
+
+    fig = results.profile_figure({"Task-v0": {"ppo": [0.1, 0.3], "sac": [0.5, 0.6],
+                                              "tqc": [0.8, 1.1]}})
+    ax = fig.axes[0]
+    leg = ax.get_legend()
+    assert [t.get_text() for t in leg.get_texts()] == ["PPO", "SAC", "TQC"]
+    lines = {ln.get_label(): ln.get_color() for ln in ax.lines}
+    colours = [h.get_color() for h in leg.legend_handles]
+    assert colours == [lines["PPO"], lines["SAC"], lines["TQC"]] and len(set(colours)) == 3
+    plt.close(fig)
+
+
 def test_evaluate_compares_several_policies(tmp_path):
     out = _in("evaluate", "--policy", "zero,pid", "--env", "FlexAirshipSpeed-v0",
                "--episodes", 1, "--json", "--out", tmp_path)
