@@ -12,8 +12,9 @@ set, so a host without AVX-512 computes the mode shapes one ulp off now and then
 another added-mass cache key (a BEM solve of its own) and other rollout bits. The file holds
 one set per kind of host: ``hashes`` and ``added_mass_entries`` from the host the hashes were
 first written on (an Intel Xeon, before issue 15's refactor), and ``other_hosts``, each
-written with ``--write-other LABEL`` by the same commit's code (91ac210) on another host; the
-test accepts a rollout that matches any one set, with the entries of all sets in its cache.
+written with ``--write-other LABEL`` on another host and checked there against what the
+reference commit's own code (91ac210) gives (its label says so); the test accepts a rollout
+that matches any one set, with the entries of all sets in its cache.
 
 What a hash covers, per step: the observation bytes (float32), the reward (float64), the
 terminated/truncated flags and the info values of ``INFO_KEYS`` (float64); per reset, the
