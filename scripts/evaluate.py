@@ -46,7 +46,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _cli import parse_args  # noqa: E402
-from _safety import InputError, check_trusted, parse_expr, run_folder  # noqa: E402
+from _safety import InputError, check_trusted, run_folder  # noqa: E402
 
 import airship_gym  # noqa: E402,F401  (registers the ids)
 from agents.controllers import make_policy  # noqa: E402
@@ -149,9 +149,10 @@ def run_normalises(path: str | Path) -> str | None:
         norm = json.loads(cfg.read_text()).get("hyperparameters", {}).get("normalize", False)
     except (OSError, UnicodeDecodeError, ValueError, AttributeError) as exc:
         raise InputError(f"{cfg} is not readable JSON ({exc})") from None
-    parsed = parse_expr(norm, "normalize") if isinstance(norm, str) else norm
-    on = parsed.get("norm_obs", True) if isinstance(parsed, dict) else bool(parsed)
-    return repr(norm) if on else None
+    from train import normalize_kwargs  # the parse train.py trained with
+
+    kw = normalize_kwargs(norm)
+    return repr(norm) if kw is not None and kw.get("norm_obs", True) else None
 
 
 def _is_model(spec: str) -> bool:

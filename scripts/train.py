@@ -203,22 +203,29 @@ def resumed_config(run: Path, args: Args) -> tuple[dict | None, dict]:
     return cfg, {k: was[k] for k in SCHEDULE if isinstance(was.get(k), int) and was[k] > 0}
 
 
-def zoo_settings(cfg: dict) -> tuple[dict, dict | None, dict]:
-    """The zoo's expression settings of ``cfg``, parsed (scripts/_safety.py, never
-    evaluated): (env_kwargs, VecNormalize keyword arguments or None without normalisation,
-    the hyperparameters of the algorithm with ``policy_kwargs`` as a dict)."""
+def normalize_kwargs(norm) -> dict | None:
+    """The zoo's ``normalize`` setting, parsed (never evaluated): VecNormalize's keyword
+    arguments, or None without normalisation. ``norm``: true/false, or VecNormalize's
+    arguments, e.g. "{'norm_obs': True, 'norm_reward': False}" (a string or, from --set, a
+    YAML mapping)."""
     from _safety import ConfigError, parse_expr, parse_kwargs
 
-    # env_kwargs: a dict (or its expression) for gym.make of both envs
-    env_kw = parse_kwargs(cfg.get("env_kwargs") or {}, "env_kwargs")
-    # normalize: true, or VecNormalize's arguments, e.g. "{'norm_obs': True, 'norm_reward':
-    # False}" (a string or, from --set, a YAML mapping)
-    norm = cfg.get("normalize", False)
     if isinstance(norm, str):
         norm = parse_expr(norm, "normalize")
     if not isinstance(norm, bool | dict | None):
         raise ConfigError(f"normalize: expected true/false or a dict, got {norm!r}")
-    norm_kw = parse_kwargs(norm, "normalize") if isinstance(norm, dict) else ({} if norm else None)
+    return parse_kwargs(norm, "normalize") if isinstance(norm, dict) else ({} if norm else None)
+
+
+def zoo_settings(cfg: dict) -> tuple[dict, dict | None, dict]:
+    """The zoo's expression settings of ``cfg``, parsed (scripts/_safety.py, never
+    evaluated): (env_kwargs, VecNormalize keyword arguments or None without normalisation,
+    the hyperparameters of the algorithm with ``policy_kwargs`` as a dict)."""
+    from _safety import parse_kwargs
+
+    # env_kwargs: a dict (or its expression) for gym.make of both envs
+    env_kw = parse_kwargs(cfg.get("env_kwargs") or {}, "env_kwargs")
+    norm_kw = normalize_kwargs(cfg.get("normalize", False))
     hp = {k: v for k, v in cfg.items() if k not in _RUN_KEYS}
     if isinstance(hp.get("policy_kwargs"), str | dict):
         hp["policy_kwargs"] = parse_kwargs(hp["policy_kwargs"], "policy_kwargs")
