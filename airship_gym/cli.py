@@ -1,5 +1,6 @@
 """Command line: ``airship-gym modes | simulate | stability | et-sweep | bode | report |
-uncertainty``.
+uncertainty`` and the benchmark's ``evaluate | train | results | sweep`` (the commands of
+:mod:`airship_gym.benchmark.commands`, which parse their own options).
 
 Bad input is an argparse-style error (``airship-gym <command>: error: argument --x: ...``, exit
 code 2) before any physics runs: every numeric option is parsed by one of the ``type=`` helpers
@@ -361,6 +362,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "else out/uncertainty)")
     u.add_argument("--no-progress", action="store_true", help="no progress bar")
     u.set_defaults(func=_uncertainty, outputs=(("--plot", "plot", "dir"), ("--out", "out", "dir")))
+    for name, hlp in BENCHMARK_COMMANDS.items():
+        sub.add_parser(name, help=hlp, add_help=False)   # options: airship-gym <name> --help
     for p in sub.choices.values():
         p.set_defaults(parser=p)             # for argparse-style errors after parsing
     return ap
@@ -395,7 +398,19 @@ def _os_error(exc: OSError) -> str:
     return f"{exc.filename}: {what}" if exc.filename else what
 
 
+BENCHMARK_COMMANDS = {
+    "evaluate": "the protocol's evaluation: policies on the episodes of a seed split",
+    "train": "train a learner into a sealed run folder (the train extra)",
+    "results": "the published tables and figures from run folders",
+    "sweep": "seeds x algorithms x tasks and searches on Ray Tune (the sweep extra)"}
+
+
 def _run(argv: list[str] | None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in BENCHMARK_COMMANDS:
+        from airship_gym.benchmark.commands import COMMANDS
+
+        return COMMANDS[argv[0]](argv[1:])
     args = build_parser().parse_args(argv)
     for flag, dest, kind in args.outputs:
         path = getattr(args, dest)

@@ -4,14 +4,15 @@ the classical controllers, print the normalised scores, write the comparison tab
     python scripts/demo.py                      # ~5 min on 2 cores (first run: + compile)
     python scripts/demo.py --timesteps 1000000 --episodes 20
 
-Steps: (1) ``scripts/train.py`` trains PPO with ``configs/train/ppo.yml`` for
+Steps: (1) the protocol's training (``scripts/train.py``) trains PPO with
+``configs/train/ppo.yml`` for
 ``--timesteps`` steps (default 200,000, rounded up to whole PPO rollouts of 4,096 steps; a
 short budget: the published baselines train 500,000, README) on the native vector env, with
-a progress bar; (2) ``scripts/evaluate.py`` runs the trained agent, the zero-action
-reference, the PID and both LQRs on the first ``--episodes`` episodes of the fixed evaluation
-suite and scores each (normalised: zero-action 0, LQR 1); (3) writes to ``--out``: the run
+a progress bar; (2) the protocol's evaluation runs the trained agent, the zero-action
+reference, the PID and both LQRs on the first ``--episodes`` episodes of the test split and
+scores each (normalised: zero-action 0, LQR 1); (3) writes to ``--out``: the run
 folder ``ppo/``, ``comparison.md`` (the table printed at the end), ``history.png`` (time
-histories of suite episode 0 of every policy) and ``learning_curve.png`` (the agent's
+histories of test episode 0 of every policy) and ``learning_curve.png`` (the agent's
 evaluations during training against the controllers' returns).
 
 The task: altitude changes of +-30 m at constant airspeed with elevator and thrust, the
@@ -32,7 +33,12 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "scripts"))
+
+from airship_gym.benchmark import training, zoo  # noqa: E402
+from airship_gym.benchmark.args import parse_args  # noqa: E402
+from airship_gym.benchmark.report import compare  # noqa: E402
+from airship_gym.benchmark.results import learning_curve  # noqa: E402
+from airship_gym.benchmark.runs import is_sealed  # noqa: E402
 
 
 @dataclass
@@ -44,51 +50,51 @@ class Args:
     timesteps: int = 200_000
     """PPO training steps"""
     episodes: int = 5
-    """evaluation-suite episodes per policy"""
+    """test-split episodes per policy"""
     seed: int = 0
     """training seed"""
     out: str = "out/demo"
-    """output folder (relative to the repository; replaced if it exists)"""
+    """output folder (relative to the repository); an earlier demo's is replaced, any other
+    non-empty folder refused"""
     progress: bool = True
     """progress bar during training"""
 
 
 def demo(args: Args) -> str:
-    import evaluate
-    import results
-    import train
-
     out = Path(args.out)
     out = out if out.is_absolute() else ROOT / out
-    if out.exists():
+    if out.exists() and any(out.iterdir()):
+        if not is_sealed(out / "ppo"):
+            raise zoo.InputError(f"--out {out} is not empty and not an earlier demo's folder: "
+                                 "choose another --out")
         shutil.rmtree(out)
-    out.mkdir(parents=True)
+    out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     # ten evaluations over the run, but none more often than once per PPO rollout (the policy
     # changes only between rollouts: a short run, e.g. the test's 1,024 steps inside one
     # 4,096-step rollout, evaluated the same policy 42 times, 90 % of its time)
-    cfg = train.load_config("ppo", args.env)
-    rollout = train.rollout_steps("ppo", cfg)
-    steps = train.whole_rollouts(args.timesteps, rollout)
+    cfg = zoo.load_config("ppo", args.env)
+    rollout = zoo.rollout_steps("ppo", cfg)
+    steps = zoo.whole_rollouts(args.timesteps, rollout)
     print(f"[1/3] training PPO on {args.env} for {steps:,} steps ({steps // rollout} rollouts "
           f"of {rollout:,}) ...", flush=True)
-    run = train.train(train.Args(algo="ppo", env=args.env, seed=args.seed,
+    run = training.train(training.TrainArgs(algo="ppo", env=args.env, seed=args.seed,
                                  timesteps=steps,
                                  eval_freq=max(args.timesteps // 10, rollout),
                                  checkpoint_freq=steps, out=str(out / "ppo"),
                                  progress=args.progress))
     t1 = time.perf_counter()
     print(f"      trained in {t1 - t0:.0f} s", flush=True)
-    print(f"[2/3] evaluating PPO, zero, PID, LQR and flexible LQR on {args.episodes} suite "
+    print(f"[2/3] evaluating PPO, zero, PID, LQR and flexible LQR on {args.episodes} test "
           "episodes ...", flush=True)
     specs = [str(run / "model.zip"), "zero", "pid", "lqr", "lqr_flex"]
-    res = evaluate.compare(specs, args.env, args.episodes, out)
+    res = compare(specs, args.env, args.episodes, out)
     print("[3/3] writing the table and plots ...", flush=True)
-    curve = results.learning_curve(run)
+    curve = learning_curve(run)
     if curve is not None:
         _plot_curve(curve, res, out / "learning_curve.png", args.env)
     table = (out / "comparison.md").read_text()
-    print(f"\n{args.env}, {args.episodes} suite episodes, PPO trained {steps:,} steps "
+    print(f"\n{args.env}, {args.episodes} test episodes, PPO trained {steps:,} steps "
           f"({t1 - t0:.0f} s):\n\n{table}")
     print("normalised score (zero-action 0, LQR 1, on the same episodes):")
     for s in res:
@@ -118,7 +124,7 @@ def _plot_curve(curve, res, path, env_id):
             label="PPO (evaluation during training)")
     for k, s in enumerate(res[1:]):
         ax.axhline(s["mean_return"], color=f"C{k + 1}", ls="--", lw=1.0,
-                   label=f"{s['policy']} (suite mean)")
+                   label=f"{s['policy']} (test mean)")
     values = list(curve[1]) + [s["mean_return"] for s in res[1:]]
     pad = 0.05 * (max(values) - min(values) or 1.0)
     ax.set_ylim(min(values) - pad, max(values) + pad)
@@ -134,9 +140,11 @@ def _plot_curve(curve, res, path, env_id):
 
 
 def main(argv=None) -> int:
-    from _cli import parse_args
-
-    demo(parse_args(Args, argv, __doc__.splitlines()[0]))
+    try:
+        demo(parse_args(Args, argv, __doc__.splitlines()[0]))
+    except zoo.InputError as exc:
+        print(f"demo.py: error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

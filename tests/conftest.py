@@ -1,10 +1,15 @@
 import os
+import tempfile
 
 import pytest
 
 # Keep the added-mass cache inside the test session unless the caller chose one.
 os.environ.setdefault("AIRSHIP_GYM_CACHE", os.path.join(os.path.dirname(__file__), "..",
                                                         ".cache", "airship_gym"))
+# Run folders made by the tests are sealed with a key of the test process (inherited by the
+# commands it starts), never with the user's own (airship_gym.benchmark.runs.run_key).
+os.environ["AIRSHIP_GYM_RUN_KEY"] = os.path.join(tempfile.mkdtemp(prefix="airship_gym-key-"),
+                                                 "run_key")
 
 
 @pytest.fixture(scope="session")

@@ -1,10 +1,12 @@
-"""The package's dependency direction, as the README and ARCHITECTURE.md state it::
+"""The package's dependency direction, as the README states it::
 
-    params -> model -> integrators/sim -> analysis -> envs -> agents -> scripts
+    params -> model -> integrators/sim -> analysis -> envs -> agents -> benchmark -> scripts
 
 (wind beside sim; the command-line modules cli, uncertainty and generate on top; the
 support modules _cache and _jit below everything). Each package module may import only from
-its own unit or from a lower layer; agents/ may import the package but not scripts/."""
+its own unit or from a lower layer; agents/ may import the package below the benchmark, and
+nothing imports scripts/. The scripts are thin command lines: no script imports another, and
+the protocol (splits, evaluation, scores, run folders) is defined in the package only."""
 
 from __future__ import annotations
 
@@ -14,8 +16,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "airship_gym"
 LAYER = {"_cache": 0, "_jit": 1, "params": 1, "integrators": 2, "model": 2, "wind": 2,
-         "sim": 3, "analysis": 4, "envs": 5, "uncertainty": 6, "cli": 7, "generate": 7,
-         "__init__": 7}
+         "sim": 3, "analysis": 4, "envs": 5, "uncertainty": 6, "benchmark": 6, "cli": 7,
+         "generate": 7, "__init__": 7}
 
 
 def _imports(path: Path):
@@ -45,10 +47,53 @@ def test_package_imports_point_down_the_layers():
     assert not bad, bad
 
 
-def test_agents_do_not_import_scripts():
+def test_agents_import_neither_the_benchmark_nor_scripts():
     for path in sorted((ROOT / "agents").rglob("*.py")):
         for mod in _imports(path):
-            assert not mod.startswith(("scripts", "train", "evaluate")), (path, mod)
+            assert not mod.startswith(("scripts", "train", "evaluate", "airship_gym.benchmark",
+                                       "airship_gym.cli")), (path, mod)
+
+
+SCRIPT_NAMES = {p.stem for p in (ROOT / "scripts").glob("*.py")}
+
+
+def test_no_script_imports_another():
+    bad = [f"scripts/{p.name} imports {mod}" for p in sorted((ROOT / "scripts").glob("*.py"))
+           for mod in _imports(p) if mod.split(".")[0] in SCRIPT_NAMES | {"scripts"}]
+    assert not bad, bad
+
+
+# the protocol's names: defined in airship_gym.benchmark, never in a script or a test
+PROTOCOL = {"SUITE_SEEDS", "SPLITS", "SUITE_VERSION", "NORMALISERS", "evaluate", "run_episode",
+            "normalised_score", "reference_returns", "check_trusted", "seal", "train"}
+
+
+def _defined(path: Path) -> set[str]:
+    out = set()
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.FunctionDef | ast.ClassDef):
+            out.add(node.name)
+        elif isinstance(node, ast.Assign):
+            out |= {t.id for t in node.targets if isinstance(t, ast.Name)}
+    return out
+
+
+def test_the_protocol_scripts_are_thin_command_lines():
+    """train, evaluate, results and sweep define nothing: each calls its command's main."""
+    for name in ("train", "evaluate", "results", "sweep"):
+        path = ROOT / "scripts" / f"{name}.py"
+        assert not _defined(path), (path, _defined(path))
+        assert f"from airship_gym.benchmark.commands import {name}_main" in path.read_text()
+    for path in sorted((ROOT / "scripts").glob("*.py")):
+        assert not _defined(path) & PROTOCOL, (path, _defined(path) & PROTOCOL)
+
+
+def test_tests_take_the_protocol_from_the_package():
+    """No test imports a protocol script as a module (the scripts are run as commands)."""
+    bad = [f"{p.relative_to(ROOT)} imports {mod}" for p in sorted((ROOT / "tests").rglob("*.py"))
+           for mod in _imports(p) if mod.split(".")[0] in {"train", "evaluate", "results",
+                                                           "sweep", "_safety", "_cli"}]
+    assert not bad, bad
 
 
 def _compiled_functions():

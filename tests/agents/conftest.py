@@ -1,22 +1,18 @@
-import sys
-from pathlib import Path
-
 import pytest
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
 
 
 @pytest.fixture(scope="session")
 def zero_suite():
-    """``zero_suite(env_id)``: the zero-action policy's summary over the 2-episode suite,
-    evaluated once per env id and session (the PID and both LQR tests compare with it)."""
-    import evaluate
+    """``zero_suite(env_id)``: the zero-action policy's summary over the first 2 test
+    episodes, evaluated once per env id and session (the PID and both LQR tests compare with
+    it)."""
+    from airship_gym.benchmark import evaluate
 
     memo: dict = {}
 
     def get(env_id):
         if env_id not in memo:
-            memo[env_id] = evaluate.evaluate("zero", env_id, 2)[0]
+            memo[env_id] = evaluate("zero", env_id, "test", 2).summary()
         return memo[env_id]
 
     return get

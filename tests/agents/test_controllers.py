@@ -1,4 +1,4 @@
-"""Classical policies and the evaluation script (issue 6, first part)."""
+"""Classical policies and the evaluation command."""
 
 import json
 import subprocess
@@ -8,17 +8,16 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "scripts"))
-
-import evaluate  # noqa: E402
 
 from agents.controllers import make_policy  # noqa: E402
+from airship_gym.benchmark import evaluate  # noqa: E402
+from airship_gym.benchmark.commands import evaluate_main  # noqa: E402
 
 
 @pytest.mark.parametrize("env_id", ["FlexAirshipPitch-v0", "FlexAirship-v0"])
 def test_pid_beats_zero_action_on_the_suite(env_id, zero_suite):
     """Measured (README): PID returns ~400-450 per 60 s episode, zero-action below 0."""
-    pid, _ = evaluate.evaluate("pid", env_id, 2)
+    pid = evaluate("pid", env_id, "test", 2).summary()
     zero = zero_suite(env_id)
     assert pid["mean_return"] > zero["mean_return"] + 200.0
     assert pid["structural_failures"] == 0
@@ -33,7 +32,7 @@ def test_evaluate_json_contract_and_same_suite_same_numbers(tmp_path, capsys):
     cmd = [sys.executable, str(ROOT / "scripts" / "evaluate.py"), *args]
     a = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
     capsys.readouterr()
-    assert evaluate.main(args) == 0
+    assert evaluate_main(args) == 0
     b = json.loads(capsys.readouterr().out)
     for k in ("mean_return", "std_return", "mean_peak_load_ratio", "structural_failures"):
         assert k in a

@@ -1,6 +1,5 @@
 """LQR policies on the linearised model (agents/lqr.py)."""
 
-import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -8,12 +7,10 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "scripts"))
-
-import evaluate  # noqa: E402
 
 import airship_gym  # noqa: E402,F401
 from agents.lqr import LQRPolicy, design  # noqa: E402
+from airship_gym.benchmark import evaluate  # noqa: E402
 
 
 @pytest.mark.parametrize("env_id", ["FlexAirship-v0", "FlexAirshipPitch-v0",
@@ -67,8 +64,8 @@ def test_lqr_beats_zero_and_the_flexible_design_bends_less(env_id, zero_suite):
     with the bending moments in its cost has the lower peak load (0.48 vs 0.52 on Pitch,
     0.57 vs 0.62 on Full, 2-4 episodes)."""
     zero = zero_suite(env_id)
-    lqr, _ = evaluate.evaluate("lqr", env_id, 2)
-    flex, _ = evaluate.evaluate("lqr_flex", env_id, 2)
+    lqr = evaluate("lqr", env_id, "test", 2).summary()
+    flex = evaluate("lqr_flex", env_id, "test", 2).summary()
     for s in (lqr, flex):
         assert s["mean_return"] > zero["mean_return"] + 300.0
         assert s["structural_failures"] == 0

@@ -1,13 +1,15 @@
-"""Smoke tests of scripts/train.py (issue 6): ~1,000 steps of PPO and SAC on the native vector
-env, resuming from a checkpoint, VecNormalize statistics round trip, evaluation of the saved
-model."""
+"""Smoke tests of the training (airship_gym.benchmark.training, the train command): ~1,000
+steps of PPO and SAC on the native vector env, resuming from a checkpoint, VecNormalize
+statistics round trip, evaluation of the saved model."""
 
 import json
 import pickle
 from pathlib import Path
 
 import numpy as np
-from _inprocess import SCRIPTS, run_script
+from _inprocess import run_script
+
+from airship_gym.benchmark.zoo import CONFIGS
 
 
 def _train(*args):
@@ -19,7 +21,7 @@ def _own_config(tmp_path, **changes) -> Path:
     """A --config file: ppo.yml's FlexAirshipSpeed-v0 entry with ``changes``."""
     import yaml
 
-    entry = dict(yaml.safe_load((SCRIPTS.parent / "configs/train/ppo.yml").read_text())
+    entry = dict(yaml.safe_load((CONFIGS / "ppo.yml").read_text())
                  ["FlexAirshipSpeed-v0"], **changes)
     f = tmp_path / "own.yml"
     f.write_text(yaml.safe_dump({"FlexAirshipSpeed-v0": entry}))
@@ -68,9 +70,7 @@ def _check_model_statistics(run: Path):
     a checkpoint with the checkpoint's, eval/best_model.zip with those of its evaluation; a
     model whose statistics are missing is refused with a message (not scored on raw
     observations)."""
-    from _inprocess import _module
-
-    policy = _module("evaluate")._SB3Policy
+    from airship_gym.benchmark.policies import SB3Policy as policy
 
     def count(f):
         with open(f, "rb") as fh:
@@ -132,7 +132,7 @@ def test_sac_trains_and_resumes_an_interrupted_run(tmp_path):
 
 
 def test_tqc_and_crossq_train_and_evaluate(tmp_path):
-    """The sb3-contrib learners (issue 16): ~1,000 steps each, saved and evaluated."""
+    """The sb3-contrib learners: ~1,000 steps each, saved and evaluated."""
     for algo in ("tqc", "crossq"):
         run = _train("--algo", algo, "--env", "FlexAirshipGust-v2", "--timesteps", "1000",
                      "--n_envs", "2", "--set",
@@ -150,7 +150,7 @@ def test_tqc_and_crossq_train_and_evaluate(tmp_path):
 
 
 def test_ppo_lagrangian_learns_lambda_and_resumes_with_it(tmp_path):
-    """PPO-Lagrangian (issue 16): lambda is updated from the episode cost against the budget
+    """PPO-Lagrangian: lambda is updated from the episode cost against the budget
     (a budget of 0 in strong turbulence: every costly episode raises it), saved beside each
     checkpoint as JSON and taken up again by --resume."""
     lag = ("--algo", "ppo_lag", "--env", "FlexAirshipGustSafe-v0", "--n_envs", "4", "--set",
@@ -186,6 +186,9 @@ def test_resume_and_config_errors_name_the_problem(tmp_path):
     (run / "meta.json").write_text(json.dumps({"airship_gym_run": 1}))
     _, err = run_script("train", "--algo", "ppo", "--env", "FlexAirshipSpeed-v0", "--resume",
                         run, expect=2)
+    assert "refusing to load" in err and "manifest.json" in err     # a typed marker is no seal
+    _, err = run_script("train", "--algo", "ppo", "--env", "FlexAirshipSpeed-v0", "--resume",
+                        run, "--trust_files", expect=2)
     assert "the run is --algo 'sac', not 'ppo'" in err
     other = tmp_path / "other.yml"
     other.write_text("FlexAirshipPitch-v0: {n_envs: 1}\n")

@@ -1,42 +1,29 @@
-"""Untrusted input of the training and evaluation scripts (issue 13): the Python-expression
-strings of rl-baselines3-zoo configs, and pickled files.
+"""Training configurations in rl-baselines3-zoo format, read without running any of them.
 
-Config strings. The zoo writes ``policy_kwargs``, ``env_kwargs`` and ``normalize`` as Python
-expressions (``"dict(net_arch=[64, 64], activation_fn=nn.ReLU)"``); they come from
-``configs/train/*.yml`` and from ``train.py --set``. ``eval``, even with empty builtins, runs
-whatever such a string holds (``().__class__.__base__.__subclasses__()`` reaches ``os``), so
-:func:`parse_expr` reads them with :mod:`ast` and builds the value itself from the forms the
-zoo configs use: numbers (also negative), strings, ``True``/``False``/``None``, lists, tuples,
-``{key: value}`` dicts with literal keys, ``dict(name=value, ...)`` (keyword arguments only) and
-the classes named in ``ALLOWED_NAMES`` (activation functions ``nn.ReLU``, ``th.nn.Tanh``,
+The zoo writes ``policy_kwargs``, ``env_kwargs`` and ``normalize`` as Python expressions
+(``"dict(net_arch=[64, 64], activation_fn=nn.ReLU)"``); they come from ``configs/train/*.yml``
+and from ``train.py --set``. ``eval``, even with empty builtins, runs whatever such a string
+holds (``().__class__.__base__.__subclasses__()`` reaches ``os``), so :func:`parse_expr`
+reads them with :mod:`ast` and builds the value itself from the forms the zoo configs use:
+numbers (also negative), strings, ``True``/``False``/``None``, lists, tuples, ``{key: value}``
+dicts with literal keys, ``dict(name=value, ...)`` (keyword arguments only) and the classes
+named in ``ALLOWED_NAMES`` (activation functions ``nn.ReLU``, ``th.nn.Tanh``,
 ``torch.nn.ELU``, ..., optimizers ``th.optim.Adam``, ...). Anything else (other names or
-attributes, dunders, subscripts, calls, lambdas, comprehensions, f-strings, operators, ``*`` or
-``**`` unpacking, more than ``MAX_DEPTH`` nested levels or ``MAX_CHARS`` characters) raises
-:class:`ConfigError` naming the key and the construct. :func:`split_top_level` splits
+attributes, dunders, subscripts, calls, lambdas, comprehensions, f-strings, operators, ``*``
+or ``**`` unpacking, more than ``MAX_DEPTH`` nested levels or ``MAX_CHARS`` characters)
+raises :class:`ConfigError` naming the key and the construct. :func:`split_top_level` splits
 ``--set`` at the commas outside brackets and quotes.
 
-Pickled files. Stable-Baselines3 model zips (their ``data`` entry holds cloudpickled objects),
-``vecnormalize.pkl`` and replay buffers run code when loaded. :func:`check_trusted` lets
-``evaluate.py`` and ``train.py --resume`` load them only from a run folder written by
-``train.py``: the folder of the model, or the one above it (``eval/best_model.zip``,
-``checkpoints/model_<n>_steps.zip``), holds a ``meta.json`` with ``RUN_MARK`` (written since
-issue 13) or with all the fields every earlier ``train.py`` wrote (``LEGACY_META``), so run
-folders published before stay loadable. Otherwise :class:`UntrustedFileError` says why and
-names the override, ``--trust_files``. This is a guard against loading a stray or downloaded
-pickle by mistake, not a signature: a crafted run folder can carry such a ``meta.json`` too.
-
-One module beside ``scripts/_cli.py`` (the scripts put ``scripts/`` on ``sys.path`` and import
-their shared helpers from it) rather than inside ``_cli.py``: the checks are not command-line
-parsing, ``train.py``, ``evaluate.py`` and ``sweep.py`` all use them, the module imports nothing
-heavy (torch only to resolve an allowed name) and ``tests/scripts/test_safety.py`` tests it
-alone. The CLIs print an :class:`InputError` as one line and exit with status 2.
+:func:`load_config`, :func:`apply_set` and :func:`zoo_settings` turn a config file and
+``--set`` into the learner's keyword arguments; :func:`check_hyperparameters` refuses values
+the learner would reject, before a run folder is made. The command lines print an
+:class:`InputError` as one line and exit with status 2.
 """
 
 from __future__ import annotations
 
 import ast
 import importlib
-import json
 from pathlib import Path
 
 MAX_CHARS = 4000      # far above any config string of configs/train (at most 41 characters)
@@ -51,13 +38,6 @@ ALLOWED_NAMES = {
     **{f"{p}.{o}": ("torch.optim", o) for p in ("th.optim", "torch.optim") for o in OPTIMIZERS},
 }
 
-RUN_MARK = "airship_gym_run"     # meta.json field of train.py: the run-folder format version
-RUN_FORMAT = 1
-# the meta.json fields (and types) every train.py wrote before RUN_MARK existed
-LEGACY_META = {"git": str, "seed": int, "command": list, "python": str, "sb3": str,
-               "torch": str, "machine": str}
-MAX_META_BYTES = 1_000_000
-TRUST_FLAG = "--trust_files"
 
 
 class InputError(ValueError):
@@ -66,10 +46,6 @@ class InputError(ValueError):
 
 class ConfigError(InputError):
     """A config string or ``--set`` pair outside the accepted forms."""
-
-
-class UntrustedFileError(InputError):
-    """A pickled file outside a run folder written by train.py."""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -258,52 +234,115 @@ def split_top_level(text: str, sep: str = ",") -> list[str]:
 
 
 # ---------------------------------------------------------------------------------------------
-# pickled files
+# configs
 
-def run_folder(path: str | Path) -> Path | None:
-    """The run folder of a model file: its folder or the one above (``eval/``,
-    ``checkpoints/``), the first holding a ``meta.json``; a folder is its own. None if none."""
-    p = Path(path).resolve()
-    for d in ((p,) if p.is_dir() else (p.parent, p.parent.parent)):
-        if (d / "meta.json").is_file():
-            return d
-    return None
+ROOT = Path(__file__).resolve().parents[2]
+CONFIGS = ROOT / "configs" / "train"
+ALGOS = ("ppo", "sac", "tqc", "crossq", "ppo_lag")
+OFF_POLICY = ("sac", "tqc", "crossq")   # with a replay buffer (saved with the checkpoints)
+# the zoo's settings written as Python expressions (parsed by parse_expr)
+EXPR_KEYS = ("env_kwargs", "policy_kwargs", "normalize")
+# the zoo keys of the run, not of the learner's constructor
+RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs", "lambda_lr")
+# constructor arguments the training sets itself (a config cannot move a run to a GPU,
+# silence its logs or reseed it behind the run's back)
+RESERVED = ("env", "seed", "device", "tensorboard_log", "verbose", "_init_setup_model")
 
 
-def untrusted_reason(path: str | Path) -> str | None:
-    """Why the files at ``path`` are not from a run folder written by train.py; None if
-    they are (module docstring)."""
-    run = run_folder(path)
-    if run is None:
-        where = "the folder" if Path(path).is_dir() else "neither its folder nor the one above"
-        return f"{where} holds a meta.json written by scripts/train.py"
-    meta_path = run / "meta.json"
-    if meta_path.stat().st_size > MAX_META_BYTES:
-        return f"{meta_path} is larger than {MAX_META_BYTES} bytes"
+def load_config(algo: str, env_id: str, path: str | Path = "") -> dict:
+    """The hyperparameters of ``env_id`` in ``path`` (default configs/train/<algo>.yml)."""
+    import yaml
+
+    path = Path(path) if path else CONFIGS / f"{algo}.yml"
+    if not path.is_file():
+        raise ConfigError(f"--config {path}: no such file")
     try:
-        meta = json.loads(meta_path.read_text())
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        return f"{meta_path} is not readable JSON ({exc})"
-    if not isinstance(meta, dict):
-        return f"{meta_path} is not a JSON object"
-    mark = meta.get(RUN_MARK)
-    if isinstance(mark, int) and not isinstance(mark, bool) and mark >= 1:
-        return None
-    if all(isinstance(meta.get(k), t) and not isinstance(meta.get(k), bool)
-           for k, t in LEGACY_META.items()):
-        return None
-    return (f"{meta_path} was not written by scripts/train.py (it has neither {RUN_MARK!r} "
-            f"nor all of {', '.join(LEGACY_META)})")
+        cfg = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path} is not YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(cfg, dict) or env_id not in cfg:
+        raise ConfigError(f"{path} has no entry for {env_id!r} "
+                          f"(has {sorted(cfg) if isinstance(cfg, dict) else 'none'})")
+    out = dict(cfg[env_id])
+    for k, v in out.items():
+        if isinstance(v, str) and v.replace(".", "", 1).replace("e-", "", 1).isdigit():
+            raise ConfigError(f"{path}: {env_id}.{k} = {v!r} was read as a string; write "
+                              "floats as 3.0e-4")
+    return out
 
 
-def check_trusted(path: str | Path, trust: bool = False) -> None:
-    """Raise UntrustedFileError unless ``path`` (a model file or a run folder) lies in a run
-    folder written by train.py, or ``trust`` (the ``--trust_files`` flag) is set."""
-    if trust:
-        return
-    reason = untrusted_reason(path)
-    if reason is not None:
-        raise UntrustedFileError(
-            f"refusing to load {path}: {reason}. Model zips, vecnormalize.pkl and replay "
-            "buffers are Python pickles, and loading a pickle runs any code it holds. If you "
-            f"trust the file (you made it, or know its source), pass {TRUST_FLAG}.")
+def apply_set(cfg: dict, text: str) -> dict:
+    """``cfg`` with the ``--set`` pairs ``"key=value,..."`` (split at top-level commas).
+    Values are read as YAML, those of EXPR_KEYS as the zoo's expression strings (``normalize``
+    also true/false); ConfigError on a malformed pair."""
+    import yaml
+
+    if len(text) > 4 * MAX_CHARS:
+        raise ConfigError(f"--set: {len(text)} characters, more than {4 * MAX_CHARS}")
+    for item in split_top_level(text):
+        k, sep, v = item.partition("=")
+        k = k.strip()
+        if not sep or not k.isidentifier():
+            raise ConfigError(f"--set wants key=value pairs, got {item!r}")
+        try:
+            value = yaml.safe_load(v)
+        except (yaml.YAMLError, RecursionError, ValueError) as exc:
+            if k not in EXPR_KEYS:
+                raise ConfigError(f"--set {k}: {v!r} is not a YAML value "
+                                  f"({str(exc).splitlines()[0]})") from None
+            value = v.strip()
+        if k in EXPR_KEYS and not (value is None or isinstance(value, bool)):
+            value = v.strip()     # as written: YAML would read "lambda: 1" as a mapping
+        cfg[k] = check_data(value, f"--set {k}")
+    return cfg
+
+
+def normalize_kwargs(norm) -> dict | None:
+    """The zoo's ``normalize`` setting, parsed (never evaluated): VecNormalize's keyword
+    arguments, or None without normalisation. ``norm``: true/false, or VecNormalize's
+    arguments, e.g. "{'norm_obs': True, 'norm_reward': False}" (a string or, from --set, a
+    YAML mapping)."""
+    if isinstance(norm, str):
+        norm = parse_expr(norm, "normalize")
+    if not isinstance(norm, bool | dict | None):
+        raise ConfigError(f"normalize: expected true/false or a dict, got {norm!r}")
+    return parse_kwargs(norm, "normalize") if isinstance(norm, dict) else ({} if norm else None)
+
+
+def zoo_settings(cfg: dict) -> tuple[dict, dict | None, dict]:
+    """The zoo's expression settings of ``cfg``, parsed (never evaluated): (env_kwargs,
+    VecNormalize keyword arguments or None without normalisation, the hyperparameters of the
+    algorithm with ``policy_kwargs`` as a dict). ConfigError on a key the training sets
+    itself (``RESERVED``) or a count that is not a positive integer."""
+    env_kw = parse_kwargs(cfg.get("env_kwargs") or {}, "env_kwargs")
+    norm_kw = normalize_kwargs(cfg.get("normalize", False))
+    for k in ("n_envs", "n_timesteps"):
+        v = cfg.get(k, 1)
+        if isinstance(v, float) and v.is_integer():
+            v = int(v)
+        if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+            raise ConfigError(f"{k} must be a positive integer, got {cfg.get(k)!r}")
+        if k in cfg:
+            cfg[k] = v
+    hp = {k: v for k, v in cfg.items() if k not in RUN_KEYS}
+    taken = sorted(set(hp) & set(RESERVED))
+    if taken:
+        raise ConfigError(f"{', '.join(taken)}: set by the training itself (the run is on "
+                          "the CPU, seeded by --seed, logged to its folder), not a "
+                          "hyperparameter")
+    if isinstance(hp.get("policy_kwargs"), str | dict):
+        hp["policy_kwargs"] = parse_kwargs(hp["policy_kwargs"], "policy_kwargs")
+    return env_kw, norm_kw, hp
+
+
+def rollout_steps(algo: str, cfg: dict) -> int:
+    """Environment steps per learner iteration: a PPO rollout (n_steps x n_envs; SB3's
+    default n_steps 2048), else one step of every airship (n_envs)."""
+    n = max(1, int(cfg.get("n_envs", 1)))
+    return int(cfg.get("n_steps", 2048)) * n if algo in ("ppo", "ppo_lag") else n
+
+
+def whole_rollouts(steps: int, rollout: int) -> int:
+    """``steps`` rounded up to whole iterations: SB3 finishes the iteration it is in, so a
+    count that is not a multiple ran past the request (and its progress bar past 100 %)."""
+    return -(-int(steps) // rollout) * rollout

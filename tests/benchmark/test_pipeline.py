@@ -1,5 +1,5 @@
-"""The baseline pipeline end to end (issue 6): the demo (train PPO, compare with the classical
-controllers, table and plots), the results script on run folders, several policies in one
+"""The baseline pipeline end to end: the demo (train PPO, compare with the classical
+controllers, table and plots), the results command on run folders, several policies in one
 evaluation, and the Ray Tune sweep."""
 
 import json
@@ -27,6 +27,11 @@ def _run(script, *args):
 
 def _in(script, *args):
     return run_script(script, *args)[0]
+
+
+def _results(*args):
+    """The results command on runs trained here (from this working tree, clean or not)."""
+    return _in("results", "--allow_dirty", *args)
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +73,7 @@ def test_results_table_from_run_folders(demo_dir, tmp_path):
         shutil.copytree(out / "ppo", runs / f"ppo_s{seed}")
     readme = tmp_path / "README.md"
     readme.write_text("intro\n<!-- results:begin -->\nold\n<!-- results:end -->\nrest\n")
-    _in("results", "--runs", tmp_path / "runs", "--episodes", 1, "--out",
+    _results("--runs", tmp_path / "runs", "--episodes", 1, "--out",
          tmp_path / "res", "--controllers", "zero", "--readme", readme)
     md = (tmp_path / "res" / "results.md").read_text()
     assert "PPO (2 seeds)" in md and "| zero | 0.00 |" in md and "| lqr | 1.00 |" in md
@@ -84,12 +89,12 @@ def test_results_table_from_run_folders(demo_dir, tmp_path):
     for fig in ("learning_curves.png", "performance_profiles.png"):
         assert (tmp_path / "res" / fig).exists()
     # the archive holds the raw numbers (no model, no pickle), and reproduces the table
-    _in("results", "--runs", tmp_path / "runs", "--episodes", 1, "--out", tmp_path / "res2",
+    _results("--runs", tmp_path / "runs", "--episodes", 1, "--out", tmp_path / "res2",
         "--controllers", "zero", "--archive", tmp_path / "archive")
     arch = tmp_path / "archive" / "FlexAirshipPitch-v2" / "ppo_s0"
     assert sorted(p.name for p in arch.iterdir()) == ["config.json", "evaluations.json",
                                                       "meta.json", "suite_eval_v1_1.json"]
-    _in("results", "--runs", tmp_path / "archive", "--episodes", 1, "--out", tmp_path / "res3",
+    _results("--runs", tmp_path / "archive", "--episodes", 1, "--out", tmp_path / "res3",
         "--controllers", "zero")
     assert (tmp_path / "res3" / "results.md").read_text() == \
         (tmp_path / "res2" / "results.md").read_text()
@@ -104,7 +109,7 @@ def test_learning_curves_on_different_evaluation_grids_are_aligned_by_step():
     """Runs evaluated on other steps (one resumed by an older train.py, off its grid) are
     averaged step by step, not index by index: results.py interpolates them onto one grid."""
     sys.path.insert(0, str(ROOT / "scripts"))
-    import results
+    from airship_gym.benchmark import results
 
     on_grid = (np.array([2e4, 4e4, 6e4, 8e4, 1e5]), np.array([0.0, 2.0, 4.0, 6.0, 8.0]))
     resumed = (np.array([2e4, 5e4, 7e4, 9e4]), np.array([0.0, 3.0, 5.0, 7.0]))
@@ -122,7 +127,7 @@ def test_a_row_of_seeds_from_two_hosts_names_both_with_their_wall_clock(tmp_path
     """Seeds trained on different machines (one CPU model per host): the compute note names
     every host with its seeds and its own mean wall-clock, not the first seed's host alone."""
     sys.path.insert(0, str(ROOT / "scripts"))
-    import results
+    from airship_gym.benchmark import results
 
     runs = []
     for seed, cpu, secs in ((0, "CPU A", 600.0), (1, "CPU A", 900.0), (2, "CPU B", 300.0)):
@@ -150,7 +155,7 @@ def test_performance_profile_legend_names_each_learners_line():
     import matplotlib.pyplot as plt
 
     sys.path.insert(0, str(ROOT / "scripts"))
-    import results
+    from airship_gym.benchmark import results
 
     fig = results.profile_figure({"Task-v0": {"ppo": [0.1, 0.3], "sac": [0.5, 0.6],
                                               "tqc": [0.8, 1.1]}})
@@ -175,7 +180,7 @@ def test_evaluate_compares_several_policies(tmp_path):
 
 
 def test_search_table_from_trial_folders(demo_dir, tmp_path):
-    """results.py --search: a Ray Tune search's trial folders, their sampled values and
+    """results --search: a Ray Tune search's trial folders, their sampled values and
     scores, best first, into search.md and the README's search markers; archived."""
     out, _ = demo_dir
     trials = tmp_path / "search" / "FlexAirshipPitch-v2"
@@ -187,7 +192,7 @@ def test_search_table_from_trial_folders(demo_dir, tmp_path):
         (run / "config.json").write_text(json.dumps(cfg))
     readme = tmp_path / "README.md"
     readme.write_text("a\n<!-- search:begin -->\nold\n<!-- search:end -->\nb\n")
-    _in("results", "--search", tmp_path / "search", "--runs", "", "--episodes", 1, "--out",
+    _results("--search", tmp_path / "search", "--runs", "", "--episodes", 1, "--out",
         tmp_path / "res", "--readme", readme, "--archive", tmp_path / "arch" / "runs")
     md = (tmp_path / "res" / "search.md").read_text()
     rows = [line for line in md.splitlines() if line.startswith("| ")]
@@ -220,3 +225,23 @@ def test_ray_tune_sweep_writes_run_folders_and_skips_finished_ones(tmp_path):
     stamp = (tmp_path / "FlexAirshipSpeed-v0" / "ppo_s0" / "model.zip").stat().st_mtime
     _run("sweep.py", *args)
     assert (tmp_path / "FlexAirshipSpeed-v0" / "ppo_s0" / "model.zip").stat().st_mtime == stamp
+
+
+def test_results_refuse_a_run_from_a_dirty_tree_unless_told(demo_dir, tmp_path):
+    """A published row comes from a commit: a run whose meta.json says git_dirty is named
+    and refused (exit 2) before any evaluation; --allow_dirty tabulates it."""
+    out, _ = demo_dir
+    runs = tmp_path / "runs" / "FlexAirshipPitch-v2"
+    for seed, dirty in ((0, False), (1, True)):
+        run = shutil.copytree(out / "ppo", runs / f"ppo_s{seed}")
+        meta = json.loads((run / "meta.json").read_text())
+        (run / "meta.json").write_text(json.dumps(dict(meta, git_dirty=dirty)))
+    _, err = run_script("results", "--runs", tmp_path / "runs", "--episodes", 1, "--out",
+                        tmp_path / "res", expect=2)
+    assert "uncommitted changes" in err and "ppo_s1" in err and "--allow_dirty" in err
+    assert not (tmp_path / "res").exists()
+    (runs / "ppo_s1" / "meta.json").write_text(
+        (runs / "ppo_s0" / "meta.json").read_text())
+    _in("results", "--runs", tmp_path / "runs", "--episodes", 1, "--out", tmp_path / "res",
+        "--controllers", "zero")
+    assert "PPO (2 seeds)" in (tmp_path / "res" / "results.md").read_text()

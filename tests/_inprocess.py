@@ -1,7 +1,8 @@
-"""Run a script of ``scripts/`` in this process (its ``main(argv)``), as its command line
-would, with stdout and stderr captured: the script tests share the session's imports (torch,
-SB3, the compiled physics) instead of starting a Python per call (issue 15: each subprocess
-paid ~5-10 s of imports and cache loading)."""
+"""Run a command in this process (its ``main(argv)``), as its command line would, with
+stdout and stderr captured: the command tests share the session's imports (torch, SB3, the
+compiled physics) instead of starting a Python per call (each subprocess pays ~5-10 s of
+imports and cache loading). The benchmark's commands (``train``, ``evaluate``, ``results``,
+``sweep``) are the package's own mains; any other name is ``scripts/<name>.py``."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import io
 import sys
 from pathlib import Path
 
-SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 
 
 # the one line airship_gym._jit prints in the first process of a new source hash (nothing
@@ -25,23 +26,26 @@ def without_compile_notice(stderr: str) -> str:
                    if not line.startswith(COMPILE_NOTICE))
 
 
-def _module(name: str):
-    """The script as the module ``name`` (the scripts import one another and their _cli,
-    _safety helpers by these names)."""
+def _main(name: str):
+    """The ``main`` of the command ``name`` (module docstring)."""
+    from airship_gym.benchmark.commands import COMMANDS
+
+    if name in COMMANDS:
+        return COMMANDS[name]
     if str(SCRIPTS) not in sys.path:
         sys.path.insert(0, str(SCRIPTS))
-    return importlib.import_module(name)
+    return importlib.import_module(name).main
 
 
 def run_script(name: str, *args, expect: int = 0) -> tuple[str, str]:
-    """``python scripts/<name>.py args...`` in process: (stdout, stderr); its exit code must be
+    """The command ``name args...`` in process: (stdout, stderr); its exit code must be
     ``expect``."""
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
-            rc = _module(name).main([str(a) for a in args])
+            rc = _main(name)([str(a) for a in args])
         except SystemExit as exc:                  # argparse errors
             rc = exc.code
     rc = 0 if rc is None else rc
-    assert rc == expect, f"{name}.py exited {rc}: {err.getvalue()[-3000:]}"
+    assert rc == expect, f"{name} exited {rc}: {err.getvalue()[-3000:]}"
     return out.getvalue(), err.getvalue()

@@ -1,15 +1,10 @@
-"""Untrusted input (issue 13): config strings are parsed, never evaluated (scripts/_safety.py,
-train.py --set), and pickled files load only from run folders written by train.py
-(evaluate.py, train.py --resume) unless --trust_files."""
+"""Untrusted config strings are parsed, never evaluated (airship_gym.benchmark.zoo: the zoo
+configs and train --set); values a learner would reject stop before a run folder is made."""
 
-import json
-import pickle
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -23,20 +18,12 @@ def _run(cmd, **kw) -> subprocess.CompletedProcess:
     r = subprocess.run(cmd, capture_output=True, text=True, **kw)
     r.stderr = without_compile_notice(r.stderr)
     return r
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "scripts"))
 
-import _safety  # noqa: E402
-import train  # noqa: E402
-from _inprocess import run_script, without_compile_notice  # noqa: E402
-from _safety import (  # noqa: E402
-    ConfigError,
-    UntrustedFileError,
-    check_trusted,
-    parse_expr,
-    split_top_level,
-    untrusted_reason,
-)
+from _inprocess import without_compile_notice  # noqa: E402
+
+from airship_gym.benchmark import zoo  # noqa: E402
+from airship_gym.benchmark import zoo as train  # noqa: E402  (load_config, apply_set, ...)
+from airship_gym.benchmark.zoo import ConfigError, parse_expr, split_top_level  # noqa: E402
 
 # ---------------------------------------------------------------------------------------------
 # config strings
@@ -103,7 +90,7 @@ def test_train_cli_rejects_hostile_set_values_cleanly(name, tmp_path):
     r = _run([PY, str(ROOT / "scripts" / "train.py"), "--env", "FlexAirshipSpeed-v0",
               "--out", str(out), "--set", f"n_steps=64,env_kwargs={payload}"], timeout=120)
     assert r.returncode == 2, r.stderr[-2000:]
-    assert r.stderr.startswith("train.py: error: env_kwargs: ") and words in r.stderr
+    assert r.stderr.startswith("train: error: env_kwargs: ") and words in r.stderr
     assert "Traceback" not in r.stderr and len(r.stderr.splitlines()) == 1
     assert not marker.exists() and not out.exists()
 
@@ -114,7 +101,7 @@ def test_train_cli_rejects_hostile_policy_kwargs_and_normalize(key, tmp_path):
     payload, _ = _hostile(marker)["module builtins"]
     r = _run([PY, str(ROOT / "scripts" / "train.py"), "--algo", "sac", "--out",
               str(tmp_path / "run"), "--set", f"{key}={payload}"], timeout=120)
-    assert r.returncode == 2 and r.stderr.startswith(f"train.py: error: {key}: ")
+    assert r.returncode == 2 and r.stderr.startswith(f"train: error: {key}: ")
     assert "Traceback" not in r.stderr and not marker.exists()
 
 
@@ -149,7 +136,7 @@ def test_parser_reads_the_zoo_forms():
 def test_every_allowed_name_is_an_activation_or_optimizer_class():
     import torch
 
-    for name in _safety.ALLOWED_NAMES:
+    for name in zoo.ALLOWED_NAMES:
         cls = parse_expr(name)
         assert isinstance(cls, type) and (issubclass(cls, torch.nn.Module)
                                           or issubclass(cls, torch.optim.Optimizer)), name
@@ -158,10 +145,10 @@ def test_every_allowed_name_is_an_activation_or_optimizer_class():
 
 
 def test_parse_kwargs_wants_a_dict_of_plain_data():
-    assert _safety.parse_kwargs({"a": [1, {"b": None}]}, "env_kwargs") == {"a": [1, {"b": None}]}
+    assert zoo.parse_kwargs({"a": [1, {"b": None}]}, "env_kwargs") == {"a": [1, {"b": None}]}
     for bad in ("[64, 64]", "7", {"a": object()}, {"a": [[[[[[[[[[[[[[1]]]]]]]]]]]]]]}):
         with pytest.raises(ConfigError, match="env_kwargs"):
-            _safety.parse_kwargs(bad, "env_kwargs")
+            zoo.parse_kwargs(bad, "env_kwargs")
 
 
 def test_the_repository_configs_parse():
@@ -210,8 +197,9 @@ def test_set_splits_only_at_top_level_commas():
 
 def test_sweep_search_splits_like_set_and_its_values_round_trip():
     pytest.importorskip("ray.tune")
-    import sweep
     import yaml
+
+    from airship_gym.benchmark import search as sweep
 
     space = sweep.parse_search("learning_rate=loguniform(1e-4,1e-3),policy_kwargs=choice("
                                "'dict(net_arch=[64, 64])','dict(net_arch=[256,256])'),"
@@ -231,159 +219,3 @@ def test_sweep_search_splits_like_set_and_its_values_round_trip():
           "policy_kwargs": "dict(net_arch=[64, 64])"}
     cfg = train.apply_set({}, ",".join(f"{k}={sweep._set_value(v)}" for k, v in hp.items()))
     assert cfg == hp and isinstance(yaml.safe_load(sweep._set_value(1e-05)), float)
-
-
-# ---------------------------------------------------------------------------------------------
-# pickled files
-
-FIRST_META = {"git": "0" * 40, "seed": 0, "command": ["scripts/train.py"],
-              "python": "3.11.7", "sb3": "2.3.0", "torch": "2.3.0",
-              "machine": "x86_64, 2 cores"}     # what the first train.py wrote
-
-
-def _folder(path: Path, meta=None, files=("model.zip",)) -> Path:
-    path.mkdir(parents=True)
-    if meta is not None:
-        (path / "meta.json").write_text(meta if isinstance(meta, str) else json.dumps(meta))
-    for f in files:
-        (path / f).parent.mkdir(parents=True, exist_ok=True)
-        (path / f).write_bytes(b"not loaded")
-    return path
-
-
-def test_run_folder_marks(tmp_path):
-    new = _folder(tmp_path / "new", {_safety.RUN_MARK: _safety.RUN_FORMAT, "seed": 0},
-                  ("model.zip", "eval/best_model.zip", "checkpoints/model_512_steps.zip",
-                   "a/b/model.zip"))
-    for f in ("model.zip", "eval/best_model.zip", "checkpoints/model_512_steps.zip"):
-        assert _safety.run_folder(new / f) == new.resolve()
-        assert untrusted_reason(new / f) is None
-    assert untrusted_reason(new) is None
-    assert "neither its folder nor the one above" in untrusted_reason(new / "a" / "b" / "model.zip")
-    assert untrusted_reason(_folder(tmp_path / "legacy", FIRST_META) / "model.zip") is None
-    for i, meta in enumerate(({"seed": 0}, [], "{not json", {_safety.RUN_MARK: True},
-                              {_safety.RUN_MARK: "1"}, dict(FIRST_META, seed="0"))):
-        reason = untrusted_reason(_folder(tmp_path / f"junk{i}", meta) / "model.zip")
-        assert reason and "meta.json" in reason, meta
-    loose = _folder(tmp_path / "loose") / "model.zip"
-    with pytest.raises(UntrustedFileError) as exc:
-        check_trusted(loose)
-    msg = str(exc.value)
-    assert str(loose) in msg and "pickle" in msg and "--trust_files" in msg
-    check_trusted(loose, trust=True)
-
-
-class _Payload:
-    """Unpickles by creating ``marker`` (a stand-in for running any code)."""
-
-    def __init__(self, marker):
-        self.marker = str(marker)
-
-    def __reduce__(self):
-        return open, (self.marker, "w")
-
-
-@pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    """A tiny PPO run of train.py's CLI (in-process): 256 steps, checkpoints at 128 and 256."""
-    out = tmp_path_factory.mktemp("safety") / "ppo"
-    rc = train.main(["--algo", "ppo", "--env", "FlexAirshipSpeed-v0", "--timesteps", "256",
-                     "--n_envs", "2", "--eval_freq", "100000", "--checkpoint_freq", "128",
-                     "--out", str(out), "--set", "policy_kwargs=dict(net_arch=[8, 8], "
-                     "activation_fn=nn.Tanh),n_steps=64,batch_size=64"])
-    assert rc == 0
-    return out
-
-
-def test_set_values_reach_the_model_and_meta_marks_the_run(run):
-    import stable_baselines3 as sb3
-    import torch
-
-    model = sb3.PPO.load(run / "model.zip", device="cpu")
-    assert model.policy_kwargs["net_arch"] == [8, 8]
-    assert model.policy_kwargs["activation_fn"] is torch.nn.Tanh
-    assert model.n_steps == 64 and model.batch_size == 64
-    assert json.loads((run / "meta.json").read_text())[_safety.RUN_MARK] == _safety.RUN_FORMAT
-    hp = json.loads((run / "config.json").read_text())["hyperparameters"]
-    assert hp["policy_kwargs"] == "dict(net_arch=[8, 8], activation_fn=nn.Tanh)"
-
-
-def _evaluate(*args, cwd):
-    return _run([PY, str(ROOT / "scripts" / "evaluate.py"), "--env", "FlexAirshipSpeed-v0",
-                 "--episodes", "1", "--json", *map(str, args)], cwd=cwd, timeout=600)
-
-
-def test_evaluate_refuses_a_model_outside_run_folders(run, tmp_path):
-    loose = tmp_path / "downloaded"
-    loose.mkdir()
-    shutil.copy(run / "model.zip", loose / "model.zip")
-    marker = tmp_path / "marker"
-    (loose / "vecnormalize.pkl").write_bytes(pickle.dumps(_Payload(marker)))
-    r = _evaluate("--policy", f"zero,{loose / 'model.zip'}", cwd=tmp_path)
-    assert r.returncode == 2 and r.stdout == ""       # before the zero-action policy ran
-    assert r.stderr.startswith(f"evaluate.py: error: refusing to load {loose / 'model.zip'}")
-    assert "pickle" in r.stderr and "--trust_files" in r.stderr
-    assert "Traceback" not in r.stderr and len(r.stderr.splitlines()) == 1
-    assert not marker.exists()
-
-
-def test_evaluate_loads_it_with_trust_files(run, tmp_path):
-    """In process (the refusal above is the command line's own test, in a fresh process)."""
-    loose = tmp_path / "copied"
-    loose.mkdir()
-    for f in ("model.zip", "vecnormalize.pkl"):
-        shutil.copy(run / f, loose / f)
-    stdout, _ = run_script("evaluate", "--env", "FlexAirshipSpeed-v0", "--episodes", "1",
-                           "--json", "--policy", loose / "model.zip", "--trust_files")
-    out = json.loads(stdout)
-    assert out["policy"] == "copied" and out["episodes"] == 1 and np.isfinite(out["mean_return"])
-
-
-def test_evaluate_loads_run_folders_of_train_py_without_the_flag(run, tmp_path):
-    import evaluate
-
-    for path in (run / "model.zip", run / "checkpoints" / "model_256_steps.zip"):
-        assert evaluate.load_policy(str(path)).model.num_timesteps == 256
-    assert evaluate.load_policy(str(run / "model.zip")).norm is not None
-    # a run folder of an earlier train.py (meta.json without the mark)
-    legacy = shutil.copytree(run, tmp_path / "legacy")
-    (legacy / "meta.json").write_text(json.dumps(FIRST_META))
-    assert evaluate.load_policy(str(legacy / "model.zip")).norm is not None
-    (legacy / "meta.json").write_text(json.dumps({"seed": 0}))
-    with pytest.raises(UntrustedFileError):
-        evaluate.load_policy(str(legacy / "model.zip"))
-    with pytest.raises(UntrustedFileError):
-        evaluate.evaluate(str(legacy / "model.zip"), "FlexAirshipSpeed-v0", 1)
-
-
-RESUME = ("--algo", "ppo", "--env", "FlexAirshipSpeed-v0", "--n_envs", "2", "--eval_freq",
-          "100000", "--checkpoint_freq", "128", "--set", "n_steps=64,batch_size=64")
-
-
-def test_resume_refuses_a_folder_without_this_projects_meta(run, tmp_path):
-    copy = shutil.copytree(run, tmp_path / "resumed")
-    (copy / "meta.json").unlink()
-    marker = tmp_path / "marker"
-    (copy / "checkpoints" / "model_vecnormalize_256_steps.pkl").write_bytes(
-        pickle.dumps(_Payload(marker)))
-    r = _run([PY, str(ROOT / "scripts" / "train.py"), *RESUME, "--timesteps", "384",
-              "--resume", str(copy)], timeout=120)
-    assert r.returncode == 2 and r.stderr.startswith(f"train.py: error: refusing to load {copy}")
-    assert "pickle" in r.stderr and "--trust_files" in r.stderr and "Traceback" not in r.stderr
-    assert not marker.exists()
-    assert sorted(p.name for p in (copy / "checkpoints").iterdir()) == sorted(
-        p.name for p in (run / "checkpoints").iterdir())       # nothing trained or written
-    r = subprocess.run([PY, str(ROOT / "scripts" / "train.py"), *RESUME, "--resume",
-                        str(tmp_path / "missing")], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2 and "no such run folder" in r.stderr
-
-
-def test_resume_with_trust_files(run, tmp_path):
-    copy = shutil.copytree(run, tmp_path / "resumed")
-    (copy / "meta.json").unlink()
-    assert train.main([*RESUME, "--timesteps", "384", "--resume", str(copy),
-                       "--trust_files"]) == 0
-    assert (copy / "checkpoints" / "model_384_steps.zip").exists()
-    meta = json.loads((copy / "meta.json").read_text())
-    assert meta["timesteps"] == 384 and _safety.RUN_MARK not in meta   # still not trusted
-    assert untrusted_reason(copy) is not None
