@@ -46,15 +46,17 @@ REWARD_THRESHOLDS = {"FlexAirship-v2": 508.6, "FlexAirshipHeading-v2": 547.7,
                      "FlexAirshipPitch-v2": 560.4, "FlexAirshipGust-v2": 379.8,
                      "FlexAirshipPitchSafe-v0": 560.9, "FlexAirshipGustSafe-v0": 395.5}
 
-# No TimeLimit is registered: the environments keep their own time limit (episode_seconds,
-# default EPISODE_STEPS steps; their last step carries the episode metrics) and report it as
-# spec.max_episode_steps. gymnasium.make's max_episode_steps (a TimeLimit) is taken on at
-# reset, make_vec's is a vector-env argument (envs/config.py: one rule for both).
+# The registered time limit is the environments' default episode (EPISODE_STEPS steps, 60 s
+# at 10 Hz): gymnasium.make wraps it as a TimeLimit (or make's own max_episode_steps), which
+# the environment takes on at reset so that its last step carries the episode metrics
+# (envs/flex_airship.py); make_vec passes it to the vector env as its max_episode_steps. The
+# episode ends at the first of that limit and episode_seconds (envs/config.py: one rule for
+# both).
 for _id, (_cls, _task, _kw) in _TASK_IDS.items():
     if _id not in registry:
         register(id=_id, entry_point=f"airship_gym.envs.flex_airship:{_cls}",
                  vector_entry_point=f"airship_gym.envs.vector:{_task}_vector",
-                 max_episode_steps=None, reward_threshold=REWARD_THRESHOLDS.get(_id),
+                 max_episode_steps=EPISODE_STEPS, reward_threshold=REWARD_THRESHOLDS.get(_id),
                  kwargs=dict(_kw))
 
 __all__ = ["__version__"]

@@ -1,4 +1,4 @@
-"""Render the README's example frame: FlexAirshipGust-v0 holding the trim controls through
+"""Render the README's example frame: FlexAirshipGust-v2 holding the trim controls through
 light turbulence and a discrete gust, 20 s into an episode (docs/env_frame.png)."""
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=4)
     ap.add_argument("--seconds", type=float, default=20.0)
     args = ap.parse_args()
-    env = gym.make("FlexAirshipGust-v0", render_mode="rgb_array")
+    env = gym.make("FlexAirshipGust-v2", render_mode="rgb_array")
     env.reset(seed=args.seed)
     core = env.unwrapped.core
     hold = core.trim_a[0, core.active]          # the trim positions, in action units

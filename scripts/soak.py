@@ -32,9 +32,9 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import airship_gym  # noqa: E402, F401  (registers the ids)
+from airship_gym.envs import ENV_IDS, SAFE_ENV_IDS  # noqa: E402
 
-IDS = ("FlexAirship-v0", "FlexAirshipPitch-v0", "FlexAirshipHeading-v0", "FlexAirshipSpeed-v0",
-       "FlexAirshipGust-v0")
+IDS = ENV_IDS + SAFE_ENV_IDS          # the current ids
 
 
 def _rss_mb() -> float:

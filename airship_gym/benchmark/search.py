@@ -1,9 +1,9 @@
 """Seeds x algorithms x tasks (and hyperparameter searches) on Ray Tune, in the run-folder
 format of the training (:mod:`airship_gym.benchmark.training`).
 
-    python scripts/sweep.py --algos ppo,sac --envs FlexAirshipPitch-v0,FlexAirship-v0 \\
+    python scripts/sweep.py --algos ppo,sac --envs FlexAirshipPitch-v2,FlexAirship-v2 \\
         --seeds 0,1,2 --root runs/baselines
-    python scripts/sweep.py --algos ppo --envs FlexAirshipPitch-v0 --seeds 0 \\
+    python scripts/sweep.py --algos ppo --envs FlexAirshipPitch-v2 --seeds 0 \\
         --search "learning_rate=loguniform(1e-4,1e-3),n_epochs=choice(5,10)" --samples 8
     python scripts/sweep.py ... --address ray://head-node:10001     # an existing cluster
 

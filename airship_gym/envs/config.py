@@ -7,9 +7,11 @@ of range, unknown name) naming the argument. Nothing is coerced silently: ``"0.0
 number, ``2.5`` is not a mode count, ``"false"`` is not a boolean.
 
 ### Episode length
-The length in control steps comes from ``episode_seconds`` (x ``control_rate``) or from
-``max_episode_steps`` (``gymnasium.make``'s argument, or the vector env's); whichever the user
-set. Both set and different is an error naming both; neither gives the default 60 s.
+The episode ends at the first of two limits: ``episode_seconds`` (x ``control_rate``; 60 s
+unless set) and ``max_episode_steps`` (the ``TimeLimit`` of ``gymnasium.make``, the
+registered 600 steps unless ``make`` is given another; the vector env's kwarg, which
+``make_vec`` fills the same way). An ``episode_seconds`` longer than that limit warns, naming
+both and the ``max_episode_steps`` to pass.
 
 Bounds are tagged: [bound] a limit of the code or of memory, [E] an engineering range.
 """
@@ -19,6 +21,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -97,16 +100,19 @@ def _opt_bool(name: str, v) -> bool | None:
 
 def episode_steps(episode_seconds, control_rate, max_episode_steps) -> int:
     """The episode length in control steps (module docstring). ``episode_seconds`` and
-    ``max_episode_steps`` are None where the user did not set them."""
+    ``max_episode_steps`` are None where nobody set them."""
     rate = float(control_rate)
     if max_episode_steps is not None:
         n = _int("max_episode_steps", max_episode_steps, 1, MAX_EPISODE_STEPS)
         if episode_seconds is not None:
             m = round(float(episode_seconds) * rate)
-            if m != n:
-                raise ValueError(
-                    f"episode_seconds={episode_seconds!r} ({m} steps at {rate:g} Hz) contradicts "
-                    f"max_episode_steps={max_episode_steps!r}: set one of them")
+            if m > n:
+                warnings.warn(
+                    f"episode_seconds={episode_seconds!r} asks for {m} steps at {rate:g} Hz, "
+                    f"but the time limit max_episode_steps={n} ends the episode first: pass "
+                    f"max_episode_steps={m} to gymnasium.make / make_vec as well",
+                    UserWarning, stacklevel=2)
+            return min(n, max(m, 1))
         return n
     secs = DEFAULT_EPISODE_SECONDS if episode_seconds is None else float(episode_seconds)
     n = round(secs * rate)

@@ -632,8 +632,15 @@ class AirshipCore:
         cols += [("load_ratio", self.last_ratio), ("load_station", self.last_station),
                  ("cost", self.cost), ("airspeed", fl[:, kernels.F_AIRSPEED]),
                  ("altitude", fl[:, kernels.F_ALTITUDE]), ("airspeed_cmd", cmd[:, 0]),
-                 ("altitude_cmd", cmd[:, 1]), ("heading_cmd", cmd[:, 2])]
+                 ("altitude_cmd", cmd[:, 1]), ("heading_cmd", np.degrees(cmd[:, 2]))]
         return cols
+
+    def reset_info(self, rows) -> dict:
+        """The reset info of ``rows`` as (len(rows),) arrays: the commands (heading in deg, as
+        the options) and the start's load ratio (``tables.INFO_TABLE``)."""
+        c = self.cmd[rows]
+        return {"airspeed_cmd": c[:, 0].copy(), "altitude_cmd": c[:, 1].copy(),
+                "heading_cmd": np.degrees(c[:, 2]), "load_ratio": self.last_ratio[rows].copy()}
 
     def info_row(self, b) -> dict:
         """The step info of row b as floats (the single environment's ``info``)."""
@@ -660,7 +667,8 @@ class AirshipCore:
                 change = _wrap(change)
             m = tracking_metrics(self.err_hist[b, :n + 1, i], change, self.track_scale[i],
                                  self.T)
-            out[f"rms_{q}_error"] = m["rms"]
+            # the heading in deg, as the options and info['heading_cmd'] give it
+            out[f"rms_{q}_error"] = math.degrees(m["rms"]) if i == 2 else m["rms"]
             out[f"rise_time_{q}"] = m["rise_time"]
             out[f"settling_time_{q}"] = m["settling_time"]
             out[f"overshoot_{q}"] = m["overshoot"]

@@ -30,6 +30,7 @@ from airship_gym.envs.metrics import METRIC_NOT_DEFINED
 from airship_gym.envs.tables import (
     CHANNEL_UNITS,
     FAILURES,
+    INFO_TABLE,
     OBS_TABLE,
     STATUS,
     NamedSpaces,
@@ -193,11 +194,20 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
            f"{ENVELOPE['airspeed'][0]:g}-{ENVELOPE['airspeed'][1]:g} m/s,\n    altitude more than "
            f"{ENVELOPE['altitude_band']:g} m from the start: ``'envelope'``), or a numerical "
            "divergence (``'diverged'``).\n    ``truncated``: the time limit only (600 steps = "
-           "60 s by default; ``episode_seconds`` or\n    ``gymnasium.make``'s "
-           "``max_episode_steps``, whichever is set; both and different is an error).\n"
+           "60 s by default: the registered\n    ``max_episode_steps``; the episode ends at the "
+           "first of ``episode_seconds`` and\n    ``gymnasium.make``'s ``max_episode_steps``).\n"
            "    The last step's ``info`` holds\n    the episode metrics (RMS "
            "errors, rise and settling times, overshoot, peak load ratio, summed\n"
            f"    cost; {METRIC_NOT_DEFINED:g} where a metric is not defined).\n"]
+    info = ["    ## Info\n",
+            "    | Key | Unit | Present | Meaning |", "    |---|---|---|---|",
+            *(f"    | ``{e.name}`` | {e.unit} | {', '.join(e.when)} | {e.meaning} |"
+              for e in INFO_TABLE),
+            "",
+            "    ``{term}``: each reward term; ``{q}``: each tracked quantity (airspeed, "
+            "altitude, heading).\n    The vector environment gives each key as an array "
+            "with its ``_<key>`` mask, as\n    Gymnasium's sync mode does (the rows an "
+            "autoreset resets carry their reset info).\n"]
     args = ["    ## Arguments\n",
             f"    ``gymnasium.make(\"{env_id}\", **kwargs)``; every kwarg is JSON-serialisable:\n",
             "    | Argument | Default | Meaning |", "    |---|---|---|",
@@ -232,7 +242,7 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
                 "    * v0: initial version (issue 16): the task's flights with the v2 reward "
                 "less its load\n      term, the load as the cost, the v1 physics.\n"]
         return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs,
-                          *rew, *cost, *start, *end, *learn, *args, *hist])
+                          *rew, *cost, *start, *end, *info, *learn, *args, *hist])
     hist = ["    ## Version History\n",
             "    * v2: the reward of issue 16 (``reward_version=2``): effort measured from "
             "the trim\n      positions, the load term a hinge above "
@@ -248,7 +258,7 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "      ``ship=\"skyship500_v0\"``, ``terms={\"gust\": False}`` (stand-in hull,\n"
             "      mass-only fit, no fin added mass); the published baselines.\n"]
     return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs, *rew, *cost,
-                      *start, *end, *learn, *args, *hist])
+                      *start, *end, *info, *learn, *args, *hist])
 
 
 class FlexAirshipEnv(NamedSpaces, gym.Env):
@@ -289,8 +299,7 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
     def _follow_time_limit(self) -> None:
         """Take on the ``max_episode_steps`` of a ``TimeLimit`` around the environment (the
         shortest, if several), so that the environment's last step is the one it truncates;
-        a contradiction with an ``episode_seconds`` the user set is a ``ValueError`` naming
-        both."""
+        the episode ends at the first of that limit and ``episode_seconds``."""
         limits = _time_limits_around(self)
         if limits:
             cfg = self.core.config
@@ -323,9 +332,7 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
         return self.core.observe(self._rows)[0], self._reset_info()
 
     def _reset_info(self):
-        c = self.core
-        return {"airspeed_cmd": float(c.cmd[0, 0]), "altitude_cmd": float(c.cmd[0, 1]),
-                "heading_cmd": float(c.cmd[0, 2]), "load_ratio": float(c.last_ratio[0])}
+        return {k: float(v[0]) for k, v in self.core.reset_info(self._rows).items()}
 
     def step(self, action):
         core = self.core

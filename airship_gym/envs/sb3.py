@@ -7,7 +7,7 @@ dicts, ``info["terminal_observation"]`` for a finished episode and
 ``info["TimeLimit.truncated"]`` (as SB3's ``DummyVecEnv`` does). Needs the ``[train]`` extra.
 
     from airship_gym.envs.sb3 import make_sb3_vec_env
-    venv = make_sb3_vec_env("FlexAirship-v0", num_envs=16, seed=0)
+    venv = make_sb3_vec_env("FlexAirship-v2", num_envs=16, seed=0)
     model = stable_baselines3.PPO("MlpPolicy", venv)
 """
 
@@ -80,7 +80,7 @@ class SB3VecEnv(VecEnv):
         return list(frames) if frames is not None else [None] * self.num_envs
 
 
-def make_sb3_vec_env(env_id: str = "FlexAirship-v0", num_envs: int = 8, seed: int | None = None,
+def make_sb3_vec_env(env_id: str = "FlexAirship-v2", num_envs: int = 8, seed: int | None = None,
                      **kwargs) -> SB3VecEnv:
     """The native vector env of ``env_id`` (kwargs as for ``gymnasium.make_vec``) wrapped for
     SB3; ``seed`` seeds airship i with seed + i at the first reset."""

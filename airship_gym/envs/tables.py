@@ -18,7 +18,8 @@ import numpy as np
 
 __all__ = ["Variant", "Status", "STATUS", "FAILURES", "NamedSpaces", "OBS_SCALES", "ObsEntry",
            "OBS_TABLE", "OBS_INDEX", "N_FLIGHT_OBS", "obs_index", "sensor_indices", "CHANNEL_UNITS",
-           "thrust_from_action", "thrust_to_action", "action_to_physical", "physical_to_action"]
+           "thrust_from_action", "thrust_to_action", "action_to_physical", "physical_to_action",
+           "InfoEntry", "INFO_TABLE", "info_entry"]
 
 
 class Variant(IntEnum):
@@ -203,3 +204,53 @@ class NamedSpaces:
     def action_names(self) -> tuple[str, ...]:
         """The actuator channel of each action entry."""
         return tuple(self.core.act_names)
+
+
+@dataclass(frozen=True)
+class InfoEntry:
+    """One key of ``info``: its ``name`` (``{term}`` for each reward term, ``{q}`` for each
+    tracked quantity of the task), ``unit``, ``when`` it is present (``reset``, ``step``,
+    ``end``: the last step of an episode) and its meaning. The env card lists this table; a
+    test checks that every key the environments give is in it."""
+
+    name: str
+    unit: str
+    when: tuple[str, ...]
+    meaning: str
+
+
+# One unit per quantity, the unit of the reset options too: speeds m/s, altitudes m, headings
+# deg (the ``heading`` and ``command`` options), times s, moments as the ratio to M_w.
+INFO_TABLE = (
+    InfoEntry("airspeed_cmd", "m/s", ("reset", "step"), "commanded airspeed"),
+    InfoEntry("altitude_cmd", "m", ("reset", "step"), "commanded altitude"),
+    InfoEntry("heading_cmd", "deg", ("reset", "step"), "commanded heading, (-180, 180]"),
+    InfoEntry("load_ratio", "-", ("reset", "step"),
+              "M_b / M_w at the most loaded hull station (1: the envelope wrinkles)"),
+    InfoEntry("reward_{term}", "-", ("step",), "each reward term (the reward is their sum)"),
+    InfoEntry("load_station", "m", ("step",), "x of the most loaded station, from the nose"),
+    InfoEntry("cost", "-", ("step",), "max(0, M_b / M_w - load_limit): the step's cost"),
+    InfoEntry("airspeed", "m/s", ("step",), "airspeed"),
+    InfoEntry("altitude", "m", ("step",), "altitude"),
+    InfoEntry("episode_steps", "steps", ("end",), "control steps of the episode"),
+    InfoEntry("peak_load_ratio", "-", ("end",), "largest M_b / M_w of the episode"),
+    InfoEntry("episode_cost", "-", ("end",), "the episode's summed cost"),
+    InfoEntry("rms_{q}_error", "m/s, m, deg", ("end",),
+              "RMS tracking error of each tracked quantity"),
+    InfoEntry("rise_time_{q}", "s", ("end",), "10-90 % rise time (-1: not defined)"),
+    InfoEntry("settling_time_{q}", "s", ("end",), "settling time (-1: not defined)"),
+    InfoEntry("overshoot_{q}", "%", ("end",), "overshoot of the change (-1: not defined)"),
+    InfoEntry("termination", "", ("end",),
+              "on a failure ending: 'wrinkling', 'envelope' or 'diverged'"),
+)
+
+
+def info_entry(key: str) -> InfoEntry | None:
+    """The :data:`INFO_TABLE` entry of an ``info`` key (None: not documented)."""
+    import re
+
+    for e in INFO_TABLE:
+        pat = re.escape(e.name).replace(r"\{term\}", r"\w+").replace(r"\{q\}", r"\w+")
+        if re.fullmatch(pat, key):
+            return e
+    return None

@@ -71,6 +71,7 @@ class FlexAirshipVectorEnv(NamedSpaces, VectorEnv):
         self._all = np.arange(self.num_envs)
         self._renderer = None
         self._spec = None
+        self._reset_keys = frozenset(self.core.reset_info(self._all[:1]))
 
     @property
     def spec(self):
@@ -106,9 +107,14 @@ class FlexAirshipVectorEnv(NamedSpaces, VectorEnv):
         return self.core.observe(), self._reset_info(self._all)
 
     def _reset_info(self, rows):
-        c = self.core
-        return {"airspeed_cmd": c.cmd[rows, 0].copy(), "altitude_cmd": c.cmd[rows, 1].copy(),
-                "heading_cmd": c.cmd[rows, 2].copy()}
+        """The reset info of every row, with the ``_key`` masks sync mode gives (True for
+        ``rows``)."""
+        out: dict = {}
+        mask = np.isin(self._all, rows)
+        for k, v in self.core.reset_info(self._all).items():
+            out[k] = np.where(mask, v, 0.0)
+            out["_" + k] = mask.copy()
+        return out
 
     def step(self, actions):
         B = self.num_envs
@@ -127,6 +133,15 @@ class FlexAirshipVectorEnv(NamedSpaces, VectorEnv):
         for k, v in core.info_arrays().items():
             infos[k] = np.where(mask, v, 0.0)
             infos["_" + k] = mask.copy()
+        if reset_rows.size:          # the reset rows carry their reset info, as in sync mode
+            for k, v in self._reset_info(reset_rows).items():
+                if k.startswith("_"):
+                    continue
+                m = infos.get("_" + k, np.zeros(B, dtype=bool))
+                infos[k] = np.where(self._pending, v, infos.get(k, 0.0))
+                infos["_" + k] = m | self._pending
+        if not mask.any():           # every row reset: only their reset info, as sync mode
+            infos = {k: v for k, v in infos.items() if k.lstrip("_") in self._reset_keys}
         done = np.flatnonzero(status)
         if done.size:
             infos.update(self._episode_infos(done, status))

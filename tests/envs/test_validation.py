@@ -1,6 +1,6 @@
-"""Issue 13 on the environments: episode length (one rule for single and vector envs),
-stepping before reset, and named errors for bad kwargs, seeds and actions (with property-based
-tests over kwargs and actions)."""
+"""The environments' input: episode length (one rule for single and vector envs), stepping
+before reset, and named errors for bad kwargs, seeds and actions (with property-based tests
+over kwargs and actions)."""
 
 from __future__ import annotations
 
@@ -32,20 +32,33 @@ def _run(env, limit=5000):
 
 
 # ------------------------------------------------------------------ episode length
-@pytest.mark.parametrize("kwargs, steps", [
-    ({}, 600),
-    ({"max_episode_steps": 1000}, 1000),       # was cut at 600 by the env's own limit
-    ({"max_episode_steps": 40}, 40),
-    ({"episode_seconds": 100.0}, 1000),        # was cut at 600 by the registered TimeLimit
-    ({"episode_seconds": 100.0, "max_episode_steps": 1000}, 1000),
+@pytest.mark.parametrize("kwargs, steps, limit", [
+    ({}, 600, 600),
+    ({"max_episode_steps": 1000}, 1000, 1000),       # make's TimeLimit, taken on at reset
+    ({"max_episode_steps": 40}, 40, 40),
+    ({"episode_seconds": 2.0}, 20, 600),             # ends before the registered limit
+    ({"episode_seconds": 100.0, "max_episode_steps": 1000}, 1000, 1000),
+    ({"episode_seconds": 30.0, "max_episode_steps": 1000}, 300, 1000),   # the first limit
 ])
-def test_single_env_episode_follows_what_the_user_set(kwargs, steps):
+def test_single_env_episode_ends_at_the_first_limit(kwargs, steps, limit):
+    """The environment ends the episode (with its metrics) at the first of its limits;
+    ``spec.max_episode_steps`` is the TimeLimit's, as Gymnasium reports it."""
     env = gym.make(ID, **kwargs)
-    assert env.spec.max_episode_steps == steps
+    assert env.spec.max_episode_steps == limit
     n, trunc, info = _run(env)
-    assert (n, trunc) == (steps, True)
+    assert (n, trunc) == (steps, True) and env.unwrapped.max_episode_steps == steps
     assert info["episode_steps"] == steps      # the last step carries the metrics
     assert "rms_airspeed_error" in info and "peak_load_ratio" in info
+
+
+def test_the_registry_advertises_the_limit_make_applies():
+    for env_id in gym.registry:
+        if env_id.startswith("FlexAirship"):
+            spec = gym.spec(env_id)
+            assert spec.max_episode_steps == 600, env_id
+            env = gym.make(env_id)
+            assert isinstance(env, TimeLimit) and env.spec.max_episode_steps == 600
+            assert env.unwrapped.max_episode_steps == 600
 
 
 def test_own_time_limit_wrapper_ends_with_metrics():
@@ -56,15 +69,17 @@ def test_own_time_limit_wrapper_ends_with_metrics():
 
 
 @pytest.mark.parametrize("make", [gym.make, lambda i, **k: gym.make_vec(i, num_envs=2, **k)])
-def test_contradicting_lengths_name_both(make):
-    with pytest.raises(ValueError, match="episode_seconds.*max_episode_steps"):
-        env = make(ID, episode_seconds=30.0, max_episode_steps=1000)
-        env.reset(seed=0)
+def test_a_longer_episode_seconds_than_the_limit_warns_naming_both(make):
+    with pytest.warns(UserWarning, match="episode_seconds=100.0 asks for 1000 steps.*"
+                                         "max_episode_steps=1000"):
+        env = make(ID, episode_seconds=100.0)
+        env.reset(seed=0)         # the single env meets make's TimeLimit at its reset
+    assert env.spec.max_episode_steps == 600
 
 
 @pytest.mark.parametrize("kwargs, steps", [({}, 600), ({"max_episode_steps": 1000}, 1000),
-                                           ({"episode_seconds": 100.0}, 1000)])
-def test_vector_env_episode_follows_what_the_user_set(kwargs, steps):
+                                           ({"episode_seconds": 2.0}, 20)])
+def test_vector_env_episode_ends_at_the_first_limit(kwargs, steps):
     env = gym.make_vec(ID, num_envs=2, **kwargs)
     assert env.spec.max_episode_steps == steps
     env.reset(seed=0)
