@@ -44,6 +44,7 @@ from airship_gym.envs.core_state import RowDims, allocate, row_arrays
 from airship_gym.envs.episode_wind import episode_wind
 from airship_gym.envs.metrics import tracking_metrics
 from airship_gym.envs.tables import (
+    FAILURES,
     OBS_SCALES,
     OBS_TABLE,
     STATUS,
@@ -233,6 +234,11 @@ class AirshipCore:
                             else cfg.cost_budget)
         self.elastic_obs = elastic_obs
         self.load_limit = cfg.load_limit
+        # a failure ending charges the rest of the episode at the worst cost of a flying step,
+        # 1 - load_limit (a step at M_b / M_w >= 1 ends the episode), so that no crash meets a
+        # cost budget that flying would not
+        self.failure_cost = cfg.failure_cost
+        self._failure_codes = np.array(sorted(FAILURES))
         self.steady = SteadyWind(cfg.wind_ned)
         self.w20 = self.task.turbulence_w20 if cfg.turbulence_w20 is None else cfg.turbulence_w20
         self.gust = self.task.gust if cfg.gust is None else cfg.gust
@@ -623,6 +629,12 @@ class AirshipCore:
                     f.advance(float(np.hypot(v[0], v[1])) * self.T)
                     self._wind_row(b)
         self._measure(mask, True, a)
+        if self.failure_cost:
+            failed = mask & np.isin(self.status, self._failure_codes)
+            if failed.any():
+                rest = (self.max_steps - self.k[failed]) * (1.0 - self.load_limit)
+                self.cost[failed] += rest
+                self.cost_sum[failed] += rest
 
     def _info_columns(self):
         """The step info, one (B,) array per key: the reward terms (``tasks.REWARD_TERMS``),

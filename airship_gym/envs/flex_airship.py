@@ -156,7 +156,9 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "station and M_w = pi p R^3 / 2\n    the moment at which the envelope wrinkles "
             f"(p = {_shipped()[2]:g} Pa the internal pressure, [E] in\n    the shipped file, "
             "an estimate for the type); the episode's sum is ``info['episode_cost']``\n"
-            "    at the end. "
+            "    at the end. With ``failure_cost=True`` a failure ending adds the steps left x "
+            "(1 - load_limit),\n    the worst cost of a flying step, to that step's cost, so "
+            "that crashing never meets a budget.\n    "
             + (f"Episode cost budget: ``cost_budget`` = {task.cost_budget:g} (the "
                "registration's kwarg,\n    ``env.unwrapped.cost_budget``); "
                "``airship_gym.envs.safe.SafetyGymnasiumStep`` gives the\n    "
@@ -224,6 +226,8 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    | elastic_obs | \"bending\" | \"bending\", \"modal\" or \"none\" |",
             "    | n_sensors | 4 | bending sensor stations |",
             "    | load_limit | 0.7 | M_b / M_w above which cost accrues |",
+            "    | failure_cost | False | a failure ending adds the rest of the episode at "
+            "1 - load_limit per step to its cost |",
             "    | wind_ned | (0, 0, 0) | steady wind [m/s] |",
             "    | turbulence_w20 | task's | Dryden W20 [m/s] |",
             "    | gust | task's | a discrete gust per episode |",

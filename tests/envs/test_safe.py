@@ -92,3 +92,34 @@ def test_cost_budget_kwarg_is_validated_and_overrides():
         gym.make("FlexAirshipGustSafe-v0", cost_budget=-1.0)
     with pytest.raises(TypeError, match="cost_budget"):
         gym.make("FlexAirshipGustSafe-v0", cost_budget="1")
+
+
+def test_a_crash_cannot_meet_a_budget_with_the_failure_cost():
+    """Full elevator down leaves the envelope within seconds. Without the failure cost the
+    crash ends the episode at cost 0, inside any budget; with it, the steps left are charged
+    at the worst flying-step cost (1 - load_limit), far above the budget."""
+    import gymnasium as gym
+    import numpy as np
+
+    def crash(**kw):
+        env = gym.make("FlexAirshipGustSafe-v0", **kw)
+        env.reset(seed=10_000)
+        a = np.zeros(env.action_space.shape, np.float32)
+        a[0] = -1.0
+        total, n = 0.0, 0
+        while True:
+            _, _, term, trunc, info = env.step(a)
+            total += info["cost"]
+            n += 1
+            if term or trunc:
+                return n, term, total, info
+
+    n, term, total, info = crash()
+    budget = gym.make("FlexAirshipGustSafe-v0").unwrapped.cost_budget
+    assert term and info["termination"] == "envelope" and n < 100
+    assert info["episode_cost"] == total < budget            # the crash "meets" the budget
+    n2, term2, total2, info2 = crash(failure_cost=True)
+    assert (n2, term2) == (n, term)                          # the same flight
+    charge = (600 - n) * (1.0 - 0.7)
+    assert info2["cost"] == pytest.approx(info["cost"] + charge, rel=1e-12)
+    assert info2["episode_cost"] == pytest.approx(total2) and total2 > 100 * budget
