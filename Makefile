@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 	# torch is pinned (an unpinned torch pulls a multi-GB CUDA build). Here pip finds a local
 	# CPU wheel of 2.13.0; elsewhere set TORCH_INDEX to PyTorch's CPU wheel index (README).
 	$(BIN)/python -m pip install --quiet "torch==2.13.0" $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
-	$(BIN)/python -m pip install --quiet -e ".[dev,plot,render,train,sweep]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,plot,render,train,sweep,mpc]"
 	touch $(STAMP)
 
 venv: $(STAMP)

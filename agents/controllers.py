@@ -26,7 +26,7 @@ import numpy as np
 from airship_gym.envs.tables import OBS_SCALES, obs_index, thrust_from_action, thrust_to_action
 from airship_gym.envs.tasks import CHANNELS
 
-__all__ = ["CLASSICAL", "ZeroPolicy", "PIDPolicy", "make_policy"]
+__all__ = ["CLASSICAL", "PREDICTIVE", "ZeroPolicy", "PIDPolicy", "make_policy"]
 
 # observation indices (envs/tables.py OBS_TABLE)
 O_EV, O_EH, O_EPSI, O_Q, O_R, O_THETA = obs_index("airspeed_error", "altitude_error",
@@ -102,13 +102,22 @@ class PIDPolicy:
 
 
 CLASSICAL = ("zero", "pid", "lqr", "lqr_flex")
+# the model-predictive references (agents/mpc.py, the mpc extra): the load-constrained MPC,
+# and the oracle (the same MPC with the true state and the wind ahead: an upper reference)
+PREDICTIVE = ("mpc", "oracle")
 
 
 def make_policy(name: str):
-    """A classical policy by name: ``zero``, ``pid``, ``lqr`` (designed on the rigid linear
-    model) or ``lqr_flex`` (on the flexible one, with a Kalman filter; :mod:`agents.lqr`)."""
+    """A reference policy by name: ``zero``, ``pid``, ``lqr`` (designed on the rigid linear
+    model), ``lqr_flex`` (on the flexible one, with a Kalman filter; :mod:`agents.lqr`),
+    ``mpc`` or ``oracle`` (:mod:`agents.mpc`)."""
+    if name in PREDICTIVE:
+        from agents.mpc import MPCPolicy
+
+        return MPCPolicy(preview=name == "oracle")
     if name not in CLASSICAL:
-        raise ValueError(f"unknown policy {name!r}; classical policies: {list(CLASSICAL)}")
+        raise ValueError(f"unknown policy {name!r}; reference policies: "
+                         f"{list(CLASSICAL + PREDICTIVE)}")
     if name.startswith("lqr"):
         from agents.lqr import LQRPolicy
 

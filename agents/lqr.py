@@ -249,6 +249,8 @@ def _plane(sub, chans, dev, core, flex, T, tracked, theta0, u0, w0, tr):
             if s.endswith("_dot"):
                 W[j, j] = 1e-2
     d = PlaneDesign(names, chans, Ad, Bd, Q, R, Cm, W, V)
+    d.Ac, d.T = Ac, T             # the continuous plane and kinematic states (the first m names)
+    d.W, d.V = W, V               # the filter's noise levels (None without a filter)
     d.Cs = Cs
     d.non_el = non_el
     # trim values of the design states (the deviations are taken from these)
@@ -336,25 +338,14 @@ class LQRPolicy:
         obs = np.asarray(obs, dtype=np.float64)
         if self._first:
             self._start(obs)
+        planes = [p for p in ("longitudinal", "lateral") if p in self.d]
+        est = {p: self._estimate(obs, self.d[p], p) for p in planes}
+        law = self.control({p: z for p, (z, _) in est.items()})
         cmds = {}
-        for plane in ("longitudinal", "lateral"):
-            pd = self.d.get(plane)
-            if pd is None:
-                continue
-            z = meas = self.measured(obs, pd, plane)
-            if pd.L is not None:
-                ys = obs[O_ELASTIC:O_ELASTIC + 2 * self.ns]
-                # the bending observation: vertical-plane sensors first, then lateral
-                ys = ys[:self.ns] if plane == "longitudinal" else ys[self.ns:]
-                y = np.concatenate([z[pd.non_el], ys - pd.y0])
-                xh = self.xhat[plane]
-                if xh is None:           # the episode starts at the trim
-                    xh = np.zeros(len(pd.names))
-                    xh[pd.non_el] = z[pd.non_el]
-                xh = xh + pd.L @ (y - pd.Cm @ xh)
-                z = xh
-            c = -pd.K @ z
-            c = self._limit(pd.inputs, c)
+        for plane in planes:
+            pd = self.d[plane]
+            z, meas = est[plane]
+            c = law[plane]
             if pd.L is not None:
                 self.xhat[plane] = pd.Ad @ z + pd.Bd @ c
             for ch, v in zip(pd.inputs, c, strict=True):
@@ -377,6 +368,27 @@ class LQRPolicy:
             else:                                   # vector: held at 0
                 out.append(0.0)
         return np.asarray(out, dtype=np.float32)
+
+    def _estimate(self, obs, pd, plane):
+        """(design state, measured design state) of one plane: the measurement, and with a
+        Kalman filter (the flexible design) its updated estimate."""
+        z = meas = self.measured(obs, pd, plane)
+        if pd.L is not None:
+            ys = obs[O_ELASTIC:O_ELASTIC + 2 * self.ns]
+            # the bending observation: vertical-plane sensors first, then lateral
+            ys = ys[:self.ns] if plane == "longitudinal" else ys[self.ns:]
+            y = np.concatenate([z[pd.non_el], ys - pd.y0])
+            xh = self.xhat[plane]
+            if xh is None:           # the episode starts at the trim
+                xh = np.zeros(len(pd.names))
+                xh[pd.non_el] = z[pd.non_el]
+            z = xh + pd.L @ (y - pd.Cm @ xh)
+        return z, meas
+
+    def control(self, zs: dict) -> dict:
+        """The commands (deviations from the trim, per plane) for the design states ``zs``:
+        the LQR law ``-K z``, limited."""
+        return {p: self._limit(self.d[p].inputs, -self.d[p].K @ z) for p, z in zs.items()}
 
     def _limit(self, inputs, c):
         tu = self.trim_u

@@ -15,10 +15,16 @@ triggers numba compilation or loads its cache):
 * the wall time of a full 0-130 m/s stability sweep (1 m/s) for each variant;
 * environments (random actions in [-0.3, 0.3], pre-drawn; a finished episode is reset, and
   the reset is timed with the steps), timed in alternation in each repeat: the single
-  ``gymnasium.make("FlexAirship-v0")`` (its wrappers included), JSBSim's ZLT-NT at the same
+  ``gymnasium.make("FlexAirship-v2")`` (its wrappers included), JSBSim's ZLT-NT at the same
   10 Hz control rate, ``make_vec`` sync with 8 envs, the native vector env with 16 and 256
   envs (env-steps per second), and MuJoCo's Hopper-v5 through ``gymnasium.make`` (extra
-  ``[bench]``). Ratios are medians of the per-repeat ratios.
+  ``[bench]``). Ratios are medians of the per-repeat ratios;
+* the model-predictive references (``agents/mpc.py``, extra ``[mpc]``): the QP solve time per
+  10 Hz control step of the load-constrained MPC and of the oracle, median and 95th
+  percentile over the steps of validation episodes of ``FlexAirshipGust-v2`` (after one
+  warm-up episode), and the whole ``act`` (estimation and solve) median.
+
+``--sections`` runs a subset (``model,head_to_head,stability,envs,mpc``; default all).
 
 Run ``make bench`` or ``OPENBLAS_NUM_THREADS=1 python scripts/benchmark.py [--json]``.
 """
@@ -32,6 +38,7 @@ import platform
 import statistics
 import sys
 import time
+from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
@@ -190,14 +197,14 @@ def bench_envs(repeats: int) -> dict:
     import airship_gym  # noqa: F401  (registers the ids)
 
     runners = {
-        "env_steps_per_s_single": _env_runner(gym.make("FlexAirship-v0"), 300, False),
+        "env_steps_per_s_single": _env_runner(gym.make("FlexAirship-v2"), 300, False),
         "env_steps_per_s_sync_8": _env_runner(
-            gym.make_vec("FlexAirship-v0", num_envs=8, vectorization_mode="sync"), 40, True),
+            gym.make_vec("FlexAirship-v2", num_envs=8, vectorization_mode="sync"), 40, True),
         "env_steps_per_s_vector_16": _env_runner(
-            gym.make_vec("FlexAirship-v0", num_envs=16, vectorization_mode="vector_entry_point"),
+            gym.make_vec("FlexAirship-v2", num_envs=16, vectorization_mode="vector_entry_point"),
             40, True),
         "env_steps_per_s_vector_256": _env_runner(
-            gym.make_vec("FlexAirship-v0", num_envs=256,
+            gym.make_vec("FlexAirship-v2", num_envs=256,
                          vectorization_mode="vector_entry_point"), 4, True),
     }
     out = {}
@@ -260,24 +267,76 @@ def bench_stability(repeats: int) -> dict:
     return out
 
 
+def bench_mpc(episodes: int) -> dict:
+    """QP solve time per control step of the MPC and the oracle on ``episodes`` validation
+    episodes of the gust task (ms; median and 95th percentile), the whole act's median."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    import gymnasium as gym
+
+    from agents.mpc import MPCPolicy
+    from airship_gym.benchmark.splits import seeds
+
+    out = {}
+    env = gym.make("FlexAirshipGust-v2")
+    for name in ("mpc", "oracle"):
+        pol = MPCPolicy(preview=name == "oracle")
+        acts = []
+        for i, s in enumerate(seeds("validation", episodes + 1)):
+            obs, _ = env.reset(seed=s)
+            pol.reset(env)
+            if i == 1:                       # the first episode warms up (design, QP setup)
+                pol.solve_times.clear()
+                pol.fallbacks = 0
+            while True:
+                t = time.perf_counter()
+                a = pol.act(obs)
+                if i:
+                    acts.append(time.perf_counter() - t)
+                obs, _, te, tr, _ = env.step(a)
+                if te or tr:
+                    break
+        st = np.array(pol.solve_times) * 1e3
+        out[f"{name}_solve_ms_median"] = float(np.median(st))
+        out[f"{name}_solve_ms_p95"] = float(np.percentile(st, 95))
+        out[f"{name}_act_ms_median"] = float(np.median(acts) * 1e3)
+        out[f"{name}_steps_timed"] = int(st.size)
+        out[f"{name}_fallbacks"] = int(pol.fallbacks)
+    return out
+
+
+SECTIONS = ("model", "head_to_head", "stability", "envs", "mpc")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--variants", default="flexible,rigid,quasi_static")
+    ap.add_argument("--sections", default=",".join(SECTIONS),
+                    help=f"comma-separated subset of {','.join(SECTIONS)}")
     args = ap.parse_args()
+    sections = [x.strip() for x in args.sections.split(",") if x.strip()]
+    unknown = sorted(set(sections) - set(SECTIONS))
+    if unknown:
+        ap.error(f"unknown section(s) {unknown}; known: {list(SECTIONS)}")
     res = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, "
                       f"{platform.python_implementation()} {platform.python_version()}",
            "control_rate_hz": 1.0 / CONTROL_DT, "dt_s": 0.01, "repeats": args.repeats}
-    for v in args.variants.split(","):
-        r = bench_model(v, args.repeats)
-        if v == "flexible":
-            res.update(r)
-        else:
-            res.update({f"{k}_{v}": val for k, val in r.items()})
-    res.update(head_to_head(max(9, args.repeats)))
-    res.update(bench_stability(min(3, args.repeats)))
-    res.update(bench_envs(max(9, args.repeats)))
+    if "model" in sections:
+        for v in args.variants.split(","):
+            r = bench_model(v, args.repeats)
+            if v == "flexible":
+                res.update(r)
+            else:
+                res.update({f"{k}_{v}": val for k, val in r.items()})
+    if "head_to_head" in sections:
+        res.update(head_to_head(max(9, args.repeats)))
+    if "stability" in sections:
+        res.update(bench_stability(min(3, args.repeats)))
+    if "envs" in sections:
+        res.update(bench_envs(max(9, args.repeats)))
+    if "mpc" in sections:
+        res.update(bench_mpc(2))
     if args.json:
         print(json.dumps(res))
     else:

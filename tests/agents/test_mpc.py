@@ -1,0 +1,94 @@
+"""The load-constrained MPC and the oracle (agents/mpc.py): the constraint holds on the
+linear model where the unconstrained law breaks it, the calm task flies as well as the LQR,
+and on a gust episode where the LQR wrinkles the hull the oracle does not."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import airship_gym  # noqa: F401
+
+pytest.importorskip("osqp")
+
+from agents.mpc import LOAD_LIMIT, MPCPolicy  # noqa: E402
+from airship_gym.benchmark import evaluate  # noqa: E402
+
+
+def _started(policy, env_id="FlexAirshipGust-v2", seed=20_000):
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=seed)
+    policy.reset(env)
+    policy.act(obs)                    # designs and sets up the QP at the trim speed
+    return env, policy.qp
+
+
+def _worst_facet(qp, z):
+    return float(np.max(qp.G @ z + qp.g0))
+
+
+def test_the_load_constraint_holds_on_the_linear_model():
+    """An up-gust rising to 5 m/s over 3 s (1 - cos) on the stacked design model: with no
+    control the facets of the load octagon exceed their bound; in closed loop with the
+    oracle's QP (the gust known ahead) every realised step stays within it (to the solver's
+    tolerance)."""
+    _, qp = _started(MPCPolicy(preview=True))
+
+    def gust(k):                                   # body z is down: an up-gust
+        return np.array([0.0, 0.0, -2.5 * (1.0 - np.cos(np.pi * min(k, 30) / 30))])
+
+    z_open = np.zeros(qp.nz)
+    z = np.zeros(qp.nz)
+    worst_open = worst = slack = -np.inf
+    for k in range(80):
+        z_open = qp.A @ z_open + qp.Gw @ gust(k)
+        worst_open = max(worst_open, _worst_facet(qp, z_open))
+        x, ok = qp.solve(z, np.array([gust(k + j) for j in range(qp.H)]))
+        assert ok
+        slack = max(slack, float(x[qp.H * qp.nu:].max()))
+        z = qp.A @ z + qp.B @ x[:qp.nu] + qp.Gw @ gust(k)
+        worst = max(worst, _worst_facet(qp, z))
+    assert worst_open > qp.dmax + 0.05               # the gust alone breaks the bound
+    # kept to the accuracy of the ADMM solution (OSQP at eps 1e-3 on the scaled problem)
+    assert worst <= qp.dmax + 1e-2 and slack < 1e-2
+    assert qp.dmax == pytest.approx(LOAD_LIMIT * np.cos(np.pi / 8))
+
+
+def test_the_inputs_keep_their_range_and_rate_limits():
+    env, qp = _started(MPCPolicy())
+    z = np.zeros(qp.nz)
+    z[0] = 0.2                                        # a pitch error of 11 deg
+    x, ok = qp.solve(z, None)
+    U = x[:qp.H * qp.nu].reshape(qp.H, qp.nu)
+    tol = 1e-2 * (qp.c_hi - qp.c_lo)                 # the ADMM accuracy on the scaled inputs
+    assert ok and np.all(U - qp.c_lo >= -tol) and np.all(qp.c_hi - U >= -tol)
+    # the predicted actuator positions move at most their rate per step, to the accuracy of
+    # the ADMM solution at eps 1e-3 (up to 10 % over, measured; the environment's own rate
+    # limit clips what is applied)
+    Z = (qp.Phi @ z + qp.Gam @ x[:qp.H * qp.nu]).reshape(qp.H, qp.nz)
+    rows = qp.Aqp[qp._r_rate]
+    assert rows.shape[0] == qp.H * qp.nu
+    dP = rows[:, :qp.H * qp.nu] @ (x[:qp.H * qp.nu] / qp.S[:qp.H * qp.nu]) + qp._rate_off @ z
+    assert np.all(np.abs(dP) <= qp._rate_b * 1.15 + 1e-9) and np.isfinite(Z).all()
+
+
+def test_the_mpc_flies_the_calm_task_as_well_as_the_lqr():
+    lqr = evaluate("lqr", "FlexAirshipPitch-v2", "validation", 2).summary()
+    p = MPCPolicy()
+    mpc = evaluate(p, "FlexAirshipPitch-v2", "validation", 2).summary()
+    assert mpc["structural_failures"] == 0 and p.fallbacks == 0
+    assert mpc["mean_return"] > 0.98 * lqr["mean_return"]
+    assert len(p.solve_times) == 2 * 600 and np.median(p.solve_times) < 0.05
+
+
+def test_the_oracle_avoids_a_wrinkle_the_lqr_meets():
+    """Validation episode 2 of the gust task: the LQR wrinkles the hull, the oracle (the true
+    state and the wind ahead) flies the minute out with the loads below the limit."""
+    lqr = evaluate("lqr", "FlexAirshipGust-v2", "validation", 3).rows[2]
+    assert lqr["termination"] == "wrinkling"
+    oracle = MPCPolicy(preview=True)
+    env = gym.make("FlexAirshipGust-v2")
+    from airship_gym.benchmark.episodes import run_episode
+
+    row = run_episode(env, oracle, 20_002)
+    assert row["termination"] == "time_limit" and row["peak_load_ratio"] < 1.0
+    assert row["return"] > lqr["return"]
