@@ -61,6 +61,8 @@ OSQP_SETTINGS = dict(eps_abs=1e-3, eps_rel=1e-3, max_iter=4000, polishing=False,
 MAX_ITER_RESIDUAL = 1e-2   # [E] primal residual of a usable last iterate (scaled units)
 
 _QPS: dict = {}
+# channel -> (its column of the env's limits and rate limits, its design-model state)
+_CHANNEL = {"elevator": (0, "delta_E"), "rudder": (1, "delta_R"), "thrust": (2, "T")}
 
 
 class _PlaneQP:
@@ -135,23 +137,16 @@ class _PlaneQP:
         t0 = float(np.mean(tu[core.lay.thrust]))
         for p, pd in zip(planes, pds, strict=True):
             for ch in pd.inputs:
-                if ch == "elevator":
-                    lim = core.limits[0] if surface_limit is None else surface_limit
-                    lo.append(-lim - tu[0])
-                    hi.append(lim - tu[0])
-                    rate.append(core.rate_step[0])
-                    pos.append(zs[p].start + pd.names.index("delta_E"))
-                elif ch == "rudder":
-                    lim = core.limits[1] if surface_limit is None else surface_limit
-                    lo.append(-lim - tu[1])
-                    hi.append(lim - tu[1])
-                    rate.append(core.rate_step[1])
-                    pos.append(zs[p].start + pd.names.index("delta_R"))
-                else:                                   # thrust, per propulsor
+                i, state = _CHANNEL[ch]          # the limits' column, the design state
+                if ch == "thrust":               # per propulsor, 0 to the maximum
                     lo.append(-t0)
                     hi.append(core.limits[2] - t0)
-                    rate.append(core.rate_step[2])
-                    pos.append(zs[p].start + pd.names.index("T"))
+                else:
+                    lim = core.limits[i] if surface_limit is None else surface_limit
+                    lo.append(-lim - tu[i])
+                    hi.append(lim - tu[i])
+                rate.append(core.rate_step[i])
+                pos.append(zs[p].start + pd.names.index(state))
         lo, hi, rate = np.array(lo), np.array(hi), np.array(rate)
         self.c_lo, self.c_hi = lo, hi
         rows, lrows, urows = [], [], []

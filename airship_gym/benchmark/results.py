@@ -37,7 +37,7 @@ unless ``allow_dirty``: a published row comes from a commit anyone can check out
 ``--search runs/search16`` tabulates a Ray Tune search (``sweep.py --search``: trial
 folders ``<env>/<algo>_s<seed>_t<trial>/``) into ``search.md``: every trial's sampled values,
 the last validation return Tune ranked it by and its normalised score on the
-``--episodes`` suite episodes, best first, with the compute; with ``--readme``, between
+``--episodes`` test episodes, best first, with the compute; with ``--readme``, between
 ``<!-- search:begin -->`` and ``<!-- search:end -->``; with ``--archive``, the trials' raw
 numbers go to ``<archive>/../search/``. ``--runs ""`` skips the main tables.
 """
@@ -282,7 +282,7 @@ def table(env_id: str, learned: list[dict], classical: list[dict], stats: dict) 
     episodes = classical[0]["episodes"]
     safe = any("cost_budget" in c for c in classical)
     budget = classical[0].get("cost_budget")
-    head = (f"**{env_id}** ({episodes} suite episodes, suite v{SUITE_VERSION}; "
+    head = (f"**{env_id}** ({episodes} test episodes, suite v{SUITE_VERSION}; "
             "normalised score: zero-action 0, LQR 1" +
             (f"; episode cost budget {budget:g}" if safe else "") + ")")
     cols = ["policy", "normalised: IQM [95 % CI]", "P(> PID)", "per seed", "return",
@@ -391,7 +391,7 @@ def search_table(root: Path, episodes: int, archive: str = "") -> str:
         rows.sort(key=lambda x: -x["score"])
         keys = sorted({k for row in rows for k in row["sampled"]})
         cols = ["rank", *keys, "last eval return (3 ep., Tune's metric)",
-                f"normalised ({episodes} suite ep.)", "return", "wrinkled", "trial"]
+                f"normalised ({episodes} test ep.)", "return", "wrinkled", "trial"]
         steps = sorted({row["steps"] for row in rows})
         lines = [f"**{env_id}**: {len(rows)} trials, "
                  + (f"{steps[0]:,}" if len(steps) == 1 else f"{steps[0]:,}-{steps[-1]:,}")
@@ -481,7 +481,7 @@ def make_results(args) -> str:
         data[env_id] = {"learned": learned, "classical": classical[env_id], "rliable": stats,
                         "normalisation": {"zero": ref["zero"], "lqr": ref["lqr"]}}
     text = ("Normalised score per training seed = (R - R_zero) / (R_LQR - R_zero) on the same "
-            "suite episodes; IQM and its 95 % stratified-bootstrap CI over the seeds "
+            "test episodes; IQM and its 95 % stratified-bootstrap CI over the seeds "
             f"(rliable, {BOOTSTRAP_REPS} resamples); P(> PID): the probability that a seed "
             "scores above PID (Mann-Whitney). Figures: `docs/results/performance_profiles.png`, "
             "`docs/results/learning_curves.png`; raw per-seed numbers: "

@@ -39,7 +39,7 @@ from airship_gym.benchmark.zoo import InputError
 
 __all__ = ["MANIFEST", "TRUST_FLAG", "UntrustedFileError", "check_out", "check_trusted",
            "check_writable", "is_sealed", "prepare_out", "read_verified", "run_folder",
-           "run_key", "seal", "untrusted_reason"]
+           "run_key", "seal", "sealed_files", "untrusted_reason"]
 
 MANIFEST = "manifest.json"
 MANIFEST_FORMAT = 1
@@ -148,6 +148,13 @@ def _manifest(run: Path) -> tuple[dict | None, str | None]:
         return None, (f"{path} was not sealed with this user's run-folder key (the folder "
                       "was made or changed elsewhere, or by hand)")
     return files, None
+
+
+def sealed_files(run: str | Path) -> set[str]:
+    """The files (relative paths) ``run``'s verified manifest lists; empty if it does not
+    verify."""
+    files, _ = _manifest(Path(run))
+    return set(files or ())
 
 
 def is_sealed(run: str | Path) -> bool:

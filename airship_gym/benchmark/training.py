@@ -50,6 +50,7 @@ from airship_gym.benchmark.runs import (
     prepare_out,
     read_verified,
     seal,
+    sealed_files,
 )
 from airship_gym.benchmark.splits import check_training_seeds, seeds
 from airship_gym.benchmark.zoo import (
@@ -273,8 +274,11 @@ def train(args: TrainArgs, after_eval=None) -> Path:
     eval_env = VecMonitor(DummyVecEnv([lambda: SplitSeeds(gym.make(args.env, **env_kw),
                                                           val_seeds)]))
     ck = run / "checkpoints"
-    # the latest checkpoint (its step count names its model, statistics and replay buffer)
-    last = max((_steps(p) for p in ck.glob("model_*_steps.zip")), default=None) \
+    # the latest checkpoint (its step count names its model, statistics and replay buffer);
+    # one the seal does not list yet (the run was stopped while writing it) is passed over
+    listed = sealed_files(run) if resume and not args.trust_files else None
+    last = max((_steps(p) for p in ck.glob("model_*_steps.zip")
+                if listed is None or f"checkpoints/{p.name}" in listed), default=None) \
         if resume else None
     penalty = None
     if args.algo == "ppo_lag":

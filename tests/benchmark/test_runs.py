@@ -229,3 +229,13 @@ def test_rejected_hyperparameters_leave_no_run_folder(bad, words, tmp_path):
                         "--set", bad, expect=2)
     assert words in err and len(err.strip().splitlines()) == 1, err
     assert not out.exists()
+
+
+def test_resume_passes_over_a_checkpoint_the_seal_does_not_list(run, tmp_path):
+    """A run stopped while writing a checkpoint leaves files the seal does not list yet: the
+    resume continues from the latest listed checkpoint instead of refusing the folder."""
+    copy = shutil.copytree(run, tmp_path / "stopped")
+    (copy / "checkpoints" / "model_9984_steps.zip").write_bytes(b"half written")
+    run_script("train", *SMALL, "--timesteps", "384", "--resume", copy)
+    assert (copy / "checkpoints" / "model_384_steps.zip").exists()
+    assert json.loads((copy / "meta.json").read_text())["timesteps"] == 384

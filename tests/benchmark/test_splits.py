@@ -61,3 +61,41 @@ def test_training_refuses_seeds_outside_the_train_split(tmp_path):
                         "--n_envs", "2", "--out", tmp_path / "run", expect=2)
     assert "leave the train split" in err and "is test" in err
     assert not (tmp_path / "run").exists()
+
+
+def test_training_resets_on_train_seeds_and_evaluates_on_validation_episodes(tmp_path,
+                                                                             monkeypatch):
+    """A small PPO run, in process: the training airships' first resets use the run's seeds
+    (train split) and every reset of the evaluation env is a validation episode, the same
+    ones at each evaluation."""
+    from _inprocess import run_script
+
+    used = []
+    real_reset = SplitSeeds.reset
+
+    def reset(self, *, seed=None, options=None):
+        out = real_reset(self, seed=seed, options=options)
+        used.append(self.used[-1])
+        return out
+
+    monkeypatch.setattr(SplitSeeds, "reset", reset)
+    seeded = []
+    import airship_gym.envs.sb3 as sb3mod  # train() imports it from there when it runs
+
+    orig = sb3mod.make_sb3_vec_env
+
+    def make(*a, **k):
+        seeded.append(k.get("seed"))
+        return orig(*a, **k)
+
+    monkeypatch.setattr(sb3mod, "make_sb3_vec_env", make)
+    run_script("train", "--algo", "ppo", "--env", "FlexAirshipSpeed-v2", "--seed", "7",
+               "--timesteps", "256", "--n_envs", "2", "--eval_freq", "128", "--eval_episodes",
+               "2", "--checkpoint_freq", "256", "--set",
+               "n_steps=64,batch_size=64,env_kwargs=dict(episode_seconds=1.0)",
+               "--out", tmp_path / "run")
+    assert seeded == [7]
+    assert used and all(split_of(s) == "validation" for s in used)
+    # two evaluations of 2 episodes: each starts again at the first validation episode
+    assert used[0] == 20_000 and used.count(20_000) >= 2 and set(used) <= {20_000, 20_001,
+                                                                           20_002}
