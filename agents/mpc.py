@@ -22,10 +22,10 @@ constraint is soft (slack ``e``, an exact penalty), so the program is always fea
 first command is applied; where OSQP does not reach its tolerance the LQG law is applied
 and counted (``fallbacks``). ``w`` is the wind along the body axes, through the wind input
 matrix ``Gw`` (:func:`_wind_input`): the **MPC** estimates it with a disturbance observer
-(the Kalman filter of the design model augmented with the wind as a random walk) and holds
-the estimate over the horizon; the **oracle** (``preview=True``) reads the true state and the
-frozen wind field ahead from the environment: an upper reference no deployable controller
-has the information for.
+(the Kalman filter of the design model augmented with the wind as a first-order Markov
+process) and lets the estimate decay over the horizon; the **oracle** (``preview=True``)
+reads the true state and the frozen wind field ahead from the environment: an upper
+reference no deployable controller has the information for.
 
 The QP is condensed (inputs and slacks are the variables, the predicted states
 ``Phi z_0 + Gamma c + Gamma_w w``), set up once per design with ``osqp`` (a well-kept C
@@ -283,6 +283,10 @@ WIND_STEP = 1e-3       # m/s: the central-difference step of the wind input matr
 # (the gust task's gusts rise by 2-6 m/s over 1-5 s, its turbulence has sigma 0.77 m/s)
 WIND_WALK = 0.3
 PLANE_WIND = {"longitudinal": (0, 2), "lateral": (1,)}    # body x, z and body y
+# [E] the estimated wind's correlation time [s] in the observer and the prediction, chosen on
+# the first 20 validation episodes of FlexAirshipGust-v2 (mean return: 0.5 s 315.9, 2 s
+# 268.0, a random walk 284.3; README, "Baselines")
+WIND_TAU = 0.5
 
 
 def _wind_input(core, d: dict, planes, pds, zs, nz) -> np.ndarray:
@@ -325,12 +329,12 @@ def _wind_input(core, d: dict, planes, pds, zs, nz) -> np.ndarray:
     return Gw
 
 
-def _observer(pd, Gw_p: np.ndarray):
-    """(Aa, Ba, Ca, La): the plane's design model augmented with its wind components as a
-    random walk, and the steady-state Kalman gain of the augmented filter (the LQG's noise
-    levels, WIND_WALK on the wind)."""
+def _observer(pd, Gw_p: np.ndarray, decay: float = 1.0):
+    """(Aa, Ba, Ca, La): the plane's design model augmented with its wind components, each
+    w+ = decay w + noise (1: a random walk), and the steady-state Kalman gain of the
+    augmented filter (the LQG's noise levels, WIND_WALK on the wind)."""
     nz, nw = pd.Ad.shape[0], Gw_p.shape[1]
-    Aa = np.block([[pd.Ad, Gw_p], [np.zeros((nw, nz)), np.eye(nw)]])
+    Aa = np.block([[pd.Ad, Gw_p], [np.zeros((nw, nz)), decay * np.eye(nw)]])
     Ba = np.vstack([pd.Bd, np.zeros((nw, pd.Bd.shape[1]))])
     Ca = np.hstack([pd.Cm, np.zeros((pd.Cm.shape[0], nw))])
     Wa = block_diag(pd.W, np.eye(nw) * WIND_WALK ** 2)
@@ -344,7 +348,8 @@ class MPCPolicy(LQRPolicy):
     ``load_limit`` the M_b / M_w it keeps to, ``surface_limit`` [rad] the surfaces' command
     limit (default the other references' +-10 deg; None: the actuators' full range, which
     scored lower on the gust task's validation episodes). ``observer`` (default): the wind
-    is estimated by a disturbance observer and held over the horizon. ``solve_times`` (s)
+    is estimated by a disturbance observer, decaying with the correlation time ``wind_tau``
+    [s] in the observer and over the horizon (None: a random walk, held). ``solve_times`` (s)
     and ``fallbacks`` (steps where the LQR law was applied) accumulate over its episodes.
 
     ``preview=True`` is the **oracle**, an upper reference that no deployable controller
@@ -356,7 +361,7 @@ class MPCPolicy(LQRPolicy):
 
     def __init__(self, horizon: int = HORIZON, load_limit: float = LOAD_LIMIT,
                  surface_limit: float | None = SURFACE_LIMIT, preview: bool = False,
-                 observer: bool = True):
+                 observer: bool = True, wind_tau: float | None = WIND_TAU):
         super().__init__("flexible")
         if not (isinstance(horizon, int) and horizon >= 1):
             raise ValueError(f"horizon must be a whole number of steps >= 1, got {horizon!r}")
@@ -367,13 +372,18 @@ class MPCPolicy(LQRPolicy):
         self.name = "oracle" if self.preview else "mpc"
         self.horizon, self.load_limit = horizon, float(load_limit)
         self.surface_limit = surface_limit
+        if wind_tau is not None and not wind_tau > 0:
+            raise ValueError(f"wind_tau must be > 0 s (or None), got {wind_tau!r}")
+        self.wind_tau = wind_tau
         self.solve_times: list[float] = []
         self.fallbacks = 0
 
     def _start(self, obs):
         super()._start(obs)
         wind = self.preview or self.observer
-        key = (id(self.d), self.horizon, self.load_limit, self.surface_limit, wind)
+        self._decay = 1.0 if self.wind_tau is None else math.exp(-self.core.T / self.wind_tau)
+        key = (id(self.d), self.horizon, self.load_limit, self.surface_limit, wind,
+               self._decay)
         if key not in _QPS:
             Gw = obs_gains = None
             if wind:
@@ -384,8 +394,8 @@ class MPCPolicy(LQRPolicy):
                     zs[p] = slice(o, o + len(pd.names))
                     o = zs[p].stop
                 Gw = _wind_input(self.core, self.d, planes, pds, zs, o)
-                obs_gains = {p: _observer(self.d[p], Gw[zs[p]][:, PLANE_WIND[p]])
-                             for p in planes}
+                obs_gains = {p: _observer(self.d[p], Gw[zs[p]][:, PLANE_WIND[p]],
+                                          self._decay) for p in planes}
             _QPS[key] = (_PlaneQP(self.core, self.d, self.horizon, self.load_limit,
                                   self.surface_limit, Gw), obs_gains)
         self.qp, self._obs = _QPS[key]
@@ -456,11 +466,11 @@ class MPCPolicy(LQRPolicy):
         W = None
         if self.preview:
             W = self._wind_ahead()
-        elif self.observer:                      # the estimated wind, held over the horizon
+        elif self.observer:                      # the estimated wind over the horizon
             w = np.zeros(3)
             for p in qp.planes:
                 w[list(PLANE_WIND[p])] = self.xa[p][len(self.d[p].names):]
-            W = np.tile(w, (self.horizon, 1))
+            W = w[None, :] * self._decay ** np.arange(self.horizon)[:, None]
         x, ok = qp.solve(z0, W)
         self.solve_times.append(time.perf_counter() - t0)
         if ok:

@@ -1,6 +1,6 @@
 """Run a command in this process (its ``main(argv)``), as its command line would, with
-stdout and stderr captured: the command tests share the session's imports (torch, SB3, the
-compiled physics) instead of starting a Python per call (each subprocess pays ~5-10 s of
+stdout and stderr captured: the command tests share the test process's imports (torch, SB3,
+the compiled physics) instead of starting a Python per call (each subprocess pays ~5-10 s of
 imports and cache loading). The benchmark's commands (``train``, ``evaluate``, ``results``,
 ``sweep``) are the package's own mains; any other name is ``scripts/<name>.py``."""
 

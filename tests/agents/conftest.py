@@ -4,8 +4,8 @@ import pytest
 @pytest.fixture(scope="session")
 def zero_suite():
     """``zero_suite(env_id)``: the zero-action policy's summary over the first 2 test
-    episodes, evaluated once per env id and session (the PID and both LQR tests compare with
-    it)."""
+    episodes, evaluated once per env id and test process (the PID and both LQR tests compare
+    with it)."""
     from airship_gym.benchmark import evaluate
 
     memo: dict = {}

@@ -245,3 +245,24 @@ def test_results_refuse_a_run_from_a_dirty_tree_unless_told(demo_dir, tmp_path):
     _in("results", "--runs", tmp_path / "runs", "--episodes", 1, "--out", tmp_path / "res",
         "--controllers", "zero")
     assert "PPO (2 seeds)" in (tmp_path / "res" / "results.md").read_text()
+
+
+def test_the_evaluation_runs_from_the_package_as_the_script_does(capsys):
+    """``python -m airship_gym.benchmark evaluate`` (a fresh process, no repository path
+    needed beyond the install) and ``airship-gym evaluate`` (in process) print the same
+    numbers as the script; an unknown command is named."""
+    args = ["--policy", "zero", "--env", "FlexAirshipSpeed-v2", "--episodes", "1", "--json",
+            "--split", "validation"]
+    r = subprocess.run([PY, "-m", "airship_gym.benchmark", "evaluate", *args],
+                       capture_output=True, text=True, cwd="/", timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    a = json.loads(r.stdout)
+    from airship_gym.cli import main
+
+    capsys.readouterr()
+    assert main(["evaluate", *args]) == 0
+    b = json.loads(capsys.readouterr().out)
+    assert a == b and a["split"] == "validation" and a["normalised_score"] == 0.0
+    r = subprocess.run([PY, "-m", "airship_gym.benchmark", "evalute"], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 2 and "evaluate" in r.stderr
