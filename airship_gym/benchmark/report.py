@@ -4,8 +4,9 @@ and the time histories of one episode of several policies in one figure.
 :func:`compare` flies several policies on the same episodes of a split
 (:func:`airship_gym.benchmark.episodes.evaluate`) and writes, with ``out``, per policy
 ``<name>/episodes.csv`` and ``<name>/summary.json`` (directly in ``out`` for one policy),
-``comparison.md`` and ``history.png``. The output folder is checked writable and every model
-file checked against its run folder's seal before the first episode runs.
+``comparison.md`` and ``history.png``. Every policy is loaded (a model file that would need
+an unsealed pickle refused) and the output folder checked writable before the first
+episode runs.
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from airship_gym.benchmark.episodes import evaluate
-from airship_gym.benchmark.policies import is_model
-from airship_gym.benchmark.runs import check_trusted, check_writable
+from airship_gym.benchmark.policies import load_policy
+from airship_gym.benchmark.runs import check_writable
 
 __all__ = ["TABLE_COLUMNS", "compare", "comparison_table", "plot_histories"]
 
@@ -103,14 +104,13 @@ def compare(specs: list[str], env_id: str, episodes: int, out: str | Path | None
             split: str = "test") -> list[dict]:
     """Evaluate several policies on the same episodes of ``split``: their summaries (with
     ``normalised_score``); with ``out``, write them (module docstring)."""
-    for spec in specs:
-        if is_model(spec):
-            check_trusted(spec, trust_files)
+    # every policy is loaded (a model file refused) before the first episode
+    policies = [load_policy(spec, trust_files) for spec in specs]
     if out:
         out = check_writable(out)
     results, hists = [], []
-    for spec in specs:
-        t = evaluate(spec, env_id, split, episodes, plot_episode if out else None, trust_files)
+    for policy in policies:
+        t = evaluate(policy, env_id, split, episodes, plot_episode if out else None)
         s = t.summary()
         s["normalised_score"] = t.normalised_score()
         results.append(s)

@@ -15,7 +15,8 @@ during training on the *validation* split only, into a sealed run folder.
   is refused unless ``--resume`` or ``--overwrite``) holds ``config.json`` (the resolved
   hyperparameters and arguments), ``airship.toml`` (the airship file), ``meta.json`` (git
   commit and whether the tree was clean, seed, command line, versions, host), ``model.zip``,
-  ``vecnormalize.pkl``, ``checkpoints/`` (with the statistics of each, the off-policy
+  ``vecnormalize.pkl`` (and its statistics as ``vecnormalize.json``, which the evaluation
+  reads without unpickling), ``checkpoints/`` (with the statistics of each, the off-policy
   learners' latest replay buffer and PPO-Lagrangian's multiplier), ``eval/`` (the
   evaluations, ``best_model.zip`` and the statistics it was evaluated with), ``tb/`` and
   ``manifest.json``, the seal (:mod:`airship_gym.benchmark.runs`) rewritten whenever files
@@ -44,6 +45,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
+from airship_gym.benchmark.policies import save_stats_json
 from airship_gym.benchmark.runs import (
     check_out,
     check_trusted,
@@ -371,6 +373,7 @@ def train(args: TrainArgs, after_eval=None) -> Path:
     model.save(run / "model.zip")
     if isinstance(venv, VecNormalize):
         venv.save(str(run / "vecnormalize.pkl"))
+        save_stats_json(venv, run / "vecnormalize.pkl")
     if penalty is not None:
         from agents.lagrangian import LAMBDA_FILE, save_state
 
@@ -454,6 +457,9 @@ def _Checkpoint(*args, **kwargs):
     class Checkpoint(CheckpointCallback):
         def _on_step(self) -> bool:
             out = super()._on_step()
+            vn = self.model.get_vec_normalize_env()
+            if self.save_vecnormalize and vn is not None and self.n_calls % self.save_freq == 0:
+                save_stats_json(vn, self._checkpoint_path("vecnormalize_", extension="pkl"))
             if self.save_replay_buffer and self.n_calls % self.save_freq == 0:
                 bufs = sorted(Path(self.save_path).glob(f"{self.name_prefix}_replay_buffer_*.pkl"),
                               key=_steps)
@@ -509,6 +515,7 @@ def _SaveBestNorm(run: Path):
             env = self.parent.eval_env
             if isinstance(env, VecNormalize):
                 env.save(str(run / "eval" / "vecnormalize.pkl"))
+                save_stats_json(env, run / "eval" / "vecnormalize.pkl")
             seal(run)
             return True
 

@@ -74,7 +74,7 @@ def test_a_symlinked_model_is_paired_with_its_own_statistics_only(run, tmp_path)
     p = SB3Policy(str(d / "model.zip"))
     with open(run / "vecnormalize.pkl", "rb") as fh:
         genuine = pickle.load(fh)
-    assert np.array_equal(p.norm.obs_rms.mean, genuine.obs_rms.mean)
+    assert np.array_equal(p.norm.mean, genuine.obs_rms.mean)
     assert not marker.exists()
     # the same for a checkpoint and its statistics
     (d / "model_256_steps.zip").symlink_to(run / "checkpoints" / "model_256_steps.zip")
@@ -83,11 +83,39 @@ def test_a_symlinked_model_is_paired_with_its_own_statistics_only(run, tmp_path)
     assert not marker.exists()
 
 
+def test_a_run_is_scored_without_unpickling_anything(run, tmp_path):
+    """A copy without its seal (as an archive or another machine holds it), beside payload
+    pickles: the model is loaded with SB3's pickled entries rebuilt from config.json and the
+    env, the statistics from their JSON, and it acts exactly as the sealed original."""
+    marker = tmp_path / "marker"
+    copy = tmp_path / "archived"
+    copy.mkdir()
+    for f in ("model.zip", "vecnormalize.json", "config.json"):
+        shutil.copy(run / f, copy / f)
+    _payload(copy / "vecnormalize.pkl", marker)
+    assert untrusted_reason(copy / "model.zip") is not None        # not sealed
+    safe = SB3Policy(str(copy / "model.zip"))
+    sealed = SB3Policy(str(run / "model.zip"))
+    assert not safe.unpickled and not marker.exists() and sealed.unpickled is False
+    with open(run / "vecnormalize.pkl", "rb") as fh:
+        stats = pickle.load(fh)
+    obs = np.random.default_rng(0).normal(size=(16, 23)).astype(np.float32)
+    for o in obs:
+        assert np.array_equal(safe.norm.normalize_obs(o), stats.normalize_obs(o))
+        assert np.array_equal(safe.act(o), sealed.act(o))
+    # without the JSON the statistics are a pickle again, and the seal is needed
+    (copy / "vecnormalize.json").unlink()
+    with pytest.raises(UntrustedFileError):
+        SB3Policy(str(copy / "model.zip"))
+    assert not marker.exists()
+
+
 def test_a_changed_file_of_a_run_is_refused(run, tmp_path):
     copy = shutil.copytree(run, tmp_path / "copy")
     assert load_policy(str(copy / "model.zip")).norm is not None      # a copy verifies
     marker = tmp_path / "marker"
     _payload(copy / "vecnormalize.pkl", marker)
+    (copy / "vecnormalize.json").unlink()        # the statistics only as the pickle
     with pytest.raises(UntrustedFileError, match="differs from the file"):
         load_policy(str(copy / "model.zip"))
     assert not marker.exists()
@@ -98,6 +126,7 @@ def test_a_changed_file_of_a_run_is_refused(run, tmp_path):
         load_policy(str(copy / "a" / "b" / "model.zip"))
     # a link inside the folder to a file outside it is resolved, and refused there
     (copy / "checkpoints" / "model_vecnormalize_128_steps.pkl").unlink()
+    (copy / "checkpoints" / "model_vecnormalize_128_steps.json").unlink()
     (copy / "checkpoints" / "model_vecnormalize_128_steps.pkl").symlink_to(
         copy / "a" / "b" / "vecnormalize.pkl")
     with pytest.raises(UntrustedFileError):

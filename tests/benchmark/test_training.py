@@ -77,11 +77,12 @@ def _check_model_statistics(run: Path):
             return pickle.load(fh).obs_rms.count
 
     ck = run / "checkpoints"
-    assert policy(ck / "model_512_steps.zip").norm.obs_rms.count == \
+    assert policy(ck / "model_512_steps.zip").norm.count == \
         count(ck / "model_vecnormalize_512_steps.pkl") < count(run / "vecnormalize.pkl")
     best = run / "eval" / "best_model.zip"
-    assert policy(best).norm.obs_rms.count == count(run / "eval" / "vecnormalize.pkl") > 0
+    assert policy(best).norm.count == count(run / "eval" / "vecnormalize.pkl") > 0
     (run / "eval" / "vecnormalize.pkl").unlink()
+    (run / "eval" / "vecnormalize.json").unlink()
     _, err = run_script("evaluate", "--policy", best, "--env", "FlexAirshipSpeed-v0",
                         "--episodes", 1, "--json", expect=2)
     assert "normalises the observations" in err and "vecnormalize.pkl" in err
@@ -146,6 +147,9 @@ def test_tqc_and_crossq_train_and_evaluate(tmp_path):
         assert list((run / "checkpoints").glob("model_replay_buffer_*_steps.pkl"))
         out = json.loads(run_script("evaluate", "--policy", run / "model.zip", "--env",
                                     "FlexAirshipGust-v2", "--episodes", 1, "--json")[0])
+        from airship_gym.benchmark.policies import SB3Policy
+
+        assert SB3Policy(str(run / "model.zip")).unpickled is False     # no pickle read
         assert np.isfinite(out["mean_return"]) and np.isfinite(out["normalised_score"])
 
 
