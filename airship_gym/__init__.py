@@ -36,6 +36,10 @@ SAFE_TASKS = {"FlexAirshipPitchSafe-v0": ("FlexAirshipPitchSafeEnv", "pitch_safe
 SAFE_COST_BUDGETS = {"pitch_safe": 0.03, "gust_safe": 0.5}
 _TASK_IDS.update({i: (cls, task, {"cost_budget": SAFE_COST_BUDGETS[task]})
                   for i, (cls, task) in SAFE_TASKS.items()})
+# The benchmark suite's ids (airship_gym.benchmark.suite: each one's headroom measured on the
+# test episodes, docs/benchmark/headroom.json), in the suite's version numbering
+SUITE_TASKS = {"FlexAirshipGust-v3": ("FlexAirshipTurbulenceEnv", "turbulence", {})}
+_TASK_IDS.update(SUITE_TASKS)
 EPISODE_STEPS = 600      # 60 s at the default 10 Hz (the environments' episode_seconds)
 
 # "Solved" = LQR level: spec.reward_threshold is LQR's mean return on the first 20 episodes

@@ -1,6 +1,6 @@
 """Command line: ``airship-gym modes | simulate | stability | et-sweep | bode | report |
-uncertainty`` and the benchmark's ``evaluate | train | results | sweep`` (the commands of
-:mod:`airship_gym.benchmark.commands`, which parse their own options).
+uncertainty`` and the benchmark's ``evaluate | train | results | sweep | headroom`` (the
+commands of :mod:`airship_gym.benchmark.commands`, which parse their own options).
 
 Bad input is an argparse-style error (``airship-gym <command>: error: argument --x: ...``, exit
 code 2) before any physics runs: every numeric option is parsed by one of the ``type=`` helpers
@@ -402,7 +402,8 @@ BENCHMARK_COMMANDS = {
     "evaluate": "the protocol's evaluation: policies on the episodes of a seed split",
     "train": "train a learner into a sealed run folder (the train extra)",
     "results": "the published tables and figures from run folders",
-    "sweep": "seeds x algorithms x tasks and searches on Ray Tune (the sweep extra)"}
+    "sweep": "seeds x algorithms x tasks and searches on Ray Tune (the sweep extra)",
+    "headroom": "the suite's headroom: the six references normalised, the entry rule"}
 
 
 def _run(argv: list[str] | None) -> int:

@@ -1,4 +1,5 @@
-"""``python -m airship_gym.benchmark <command> [options]``: evaluate, train, results, sweep."""
+"""``python -m airship_gym.benchmark <command> [options]``: evaluate, train, results, sweep,
+headroom."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""The benchmark's command lines: ``evaluate``, ``train``, ``results`` and ``sweep``.
+"""The benchmark's command lines: ``evaluate``, ``train``, ``results``, ``sweep`` and
+``headroom``.
 
     python -m airship_gym.benchmark evaluate --policy pid,lqr --env FlexAirshipGust-v2
     airship-gym evaluate --policy runs/.../model.zip --env FlexAirshipGust-v2 --json
@@ -21,8 +22,8 @@ from airship_gym.benchmark.args import parse_args
 from airship_gym.benchmark.training import DEFAULT_ENV, TrainArgs
 from airship_gym.benchmark.zoo import InputError
 
-__all__ = ["COMMANDS", "EvaluateArgs", "ResultsArgs", "SweepArgs", "evaluate_main",
-           "results_main", "sweep_main", "train_main"]
+__all__ = ["COMMANDS", "EvaluateArgs", "HeadroomArgs", "ResultsArgs", "SweepArgs",
+           "evaluate_main", "headroom_main", "results_main", "sweep_main", "train_main"]
 
 
 def _about(fn) -> str:
@@ -210,5 +211,88 @@ def sweep_main(argv=None) -> int:
     return _guarded("sweep", run)
 
 
+# ---------------------------------------------------------------------------------------------
+# headroom
+
+@dataclass
+class HeadroomArgs:
+    """Options of ``headroom``."""
+
+    envs: str = ""
+    """comma-separated ids to measure (default: every id of the suite)"""
+    split: str = "test"
+    """episodes of this split (the published table: test)"""
+    episodes: int = 20
+    """episodes of the split per reference"""
+    out: str = "docs/benchmark/headroom.json"
+    """JSON file of the measurements ('' : none); tasks already in it are kept unless measured"""
+    readme: str = ""
+    """also put the headroom table into this file between the headroom markers"""
+
+
+HEADROOM_BEGIN, HEADROOM_END = "<!-- headroom:begin -->", "<!-- headroom:end -->"
+
+
+def headroom_main(argv=None) -> int:
+    """Measure the suite's headroom: the six references (zero, PID, LQR, the flexible LQG,
+    the constrained MPC and the oracle) on the same episodes, normalised, with the entry rule
+    and, on a constrained id, whether its budget binds and is met
+    (airship_gym.benchmark.suite). Exit 1 when a measured task fails either."""
+    from pathlib import Path
+
+    from airship_gym.benchmark import suite
+    from airship_gym.benchmark.results import _into_readme
+    from airship_gym.benchmark.runs import check_writable
+    from airship_gym.benchmark.splits import SPLITS, SUITE_VERSION
+    from airship_gym.benchmark.training import _git_dirty, _git_hash
+
+    args = parse_args(HeadroomArgs, argv, _about(headroom_main), prog="headroom")
+
+    def run() -> int:
+        envs = [e.strip() for e in args.envs.split(",") if e.strip()] or list(suite.SUITE)
+        unknown = [e for e in envs if e not in suite.SUITE]
+        if unknown:
+            raise InputError(f"{unknown} not in the suite {list(suite.SUITE)}")
+        if args.split not in SPLITS or args.split == "train":
+            raise InputError(f"--split must be validation or test, got {args.split!r}")
+        out = Path(args.out) if args.out else None
+        readme = Path(args.readme) if args.readme else None
+        for f in (out, readme):
+            if f is not None:
+                check_writable(f.parent)
+        if readme is not None and HEADROOM_BEGIN not in readme.read_text():
+            raise InputError(f"{readme} has no {HEADROOM_BEGIN} ... {HEADROOM_END} markers")
+        old = {}
+        if out is not None and out.exists():
+            data = json.loads(out.read_text())
+            if (data.get("split"), data.get("episodes")) == (args.split, args.episodes):
+                old = {m["env"]: m for m in data["tasks"]}
+        problems = []
+        for env_id in envs:
+            m = suite.measure(env_id, args.split, args.episodes)
+            old[env_id] = m
+        tasks = [old[e] for e in suite.SUITE if e in old]
+        for m in tasks:
+            problems += suite.entry_problems(m)
+            if m["cost_budget"] is not None:
+                problems += suite.budget_problems(m, m["cost_budget"])
+        table = suite.headroom_table(tasks)
+        print(table)
+        for p in problems:
+            print(f"headroom: {p}", file=sys.stderr)
+        if out is not None:
+            doc = {"suite_version": SUITE_VERSION, "split": args.split,
+                   "episodes": args.episodes, "commit": _git_hash(), "git_dirty": _git_dirty(),
+                   "tasks": tasks}
+            tmp = out.with_suffix(".tmp")
+            tmp.write_text(json.dumps(doc, indent=1) + "\n")
+            tmp.replace(out)
+        if readme is not None:
+            _into_readme(readme, table + "\n", HEADROOM_BEGIN, HEADROOM_END)
+        return 1 if problems else 0
+
+    return _guarded("headroom", run)
+
+
 COMMANDS = {"evaluate": evaluate_main, "train": train_main, "results": results_main,
-            "sweep": sweep_main}
+            "sweep": sweep_main, "headroom": headroom_main}

@@ -40,15 +40,17 @@ from airship_gym.envs.tasks import (
     CHANNELS,
     DEFAULT_REWARD_WEIGHTS,
     DOMAIN_RANDOMISATION,
+    KNOT,
     LOAD_THRESHOLD,
     REWARD_TERMS,
     REWARD_VERSION,
+    SUITE_TASK_NAMES,
     TASKS,
 )
 
 __all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
            "FlexAirshipSpeedEnv", "FlexAirshipGustEnv", "FlexAirshipPitchSafeEnv",
-           "FlexAirshipGustSafeEnv", "RENDER_FPS"]
+           "FlexAirshipGustSafeEnv", "FlexAirshipTurbulenceEnv", "RENDER_FPS"]
 
 RENDER_FPS = 10
 
@@ -170,7 +172,8 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
                     for q, r in task.command.items() if r) or "none (hold the initial values)"
     wind = []
     if task.turbulence_w20:
-        wind.append(f"Dryden turbulence W20 = {task.turbulence_w20:g} m/s (light, 15 kt)")
+        wind.append(f"Dryden turbulence W20 = {task.turbulence_w20:g} m/s "
+                    f"({task.turbulence_w20 / KNOT:.0f} kt)")
     if task.gust:
         wind.append("one discrete 1 - cos gust per episode (2-6 m/s, 20-120 m long, normal to "
                     "the track, met 150-600 m along it)")
@@ -236,11 +239,25 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    | domain_randomisation | False | True or a dict of ranges: "
             + ", ".join(f"{k} {v[0]:g}-{v[1]:g}" for k, v in DOMAIN_RANDOMISATION.items())
             + " |", "    | render_mode | None | \"rgb_array\" or \"human\" |", ""]
+    suite = task_name in SUITE_TASK_NAMES
     learn = ["    ## Learning\n",
-             "    ``spec.reward_threshold`` (\"solved\") is LQR's mean return on the "
-             "evaluation suite\n    (``scripts/evaluate.py``) where LQR flies the task. "
-             "What the baselines reach at which\n    sample budget, with the compute: "
+             ("    ``spec.reward_threshold`` (\"solved\") is the constrained MPC's mean return "
+              "on the first 20\n    test episodes (``airship-gym headroom``, "
+              "``docs/benchmark/headroom.json``), where the\n    references' headroom is "
+              "measured. " if suite else
+              "    ``spec.reward_threshold`` (\"solved\") is LQR's mean return on the "
+              "evaluation suite\n    (``scripts/evaluate.py``) where LQR flies the task. ")
+             + "What the baselines reach at which\n    sample budget, with the compute: "
              "README, \"Results\" (``docs/results/``).\n"]
+    if suite:
+        hist = ["    ## Version History\n",
+                "    * v3: the benchmark suite's version: the flights of "
+                "``FlexAirshipGust-v2`` in Dryden\n      turbulence of W20 = "
+                f"{task.turbulence_w20:g} m/s without its discrete gust (which wrinkled\n"
+                "      the hull whatever flew it); ``reward_threshold`` the MPC's test "
+                "return. The v2\n      reward and the v1 physics.\n"]
+        return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs,
+                          *rew, *cost, *start, *end, *info, *learn, *args, *hist])
     if task.safe:
         hist = ["    ## Version History\n",
                 "    * v0: initial version (issue 16): the task's flights with the v2 reward "
@@ -436,6 +453,15 @@ class FlexAirshipGustSafeEnv(FlexAirshipEnv):
                "episode budget), not a reward term.")
 
 
+class FlexAirshipTurbulenceEnv(FlexAirshipEnv):
+    TASK = "turbulence"
+    ID = "FlexAirshipGust-v3"
+    SUMMARY = ("Hold airspeed, altitude and heading through 20-kt Dryden turbulence while "
+               "keeping hull bending below its hinge (gust-load alleviation; the benchmark "
+               "suite's gust task).")
+
+
 for _cls in (FlexAirshipEnv, FlexAirshipPitchEnv, FlexAirshipHeadingEnv, FlexAirshipSpeedEnv,
-             FlexAirshipGustEnv, FlexAirshipPitchSafeEnv, FlexAirshipGustSafeEnv):
+             FlexAirshipGustEnv, FlexAirshipPitchSafeEnv, FlexAirshipGustSafeEnv,
+             FlexAirshipTurbulenceEnv):
     _cls.__doc__ = _docstring(_cls.__name__, _cls.ID, _cls.TASK, _cls.SUMMARY)

@@ -14,13 +14,14 @@ from airship_gym import SAFE_COST_BUDGETS
 __all__ = ["CHANNELS", "TRACKED", "Task", "TASKS", "RewardTerm", "REWARD_TERMS",
            "failure_floor", "render_reward_kernel", "REWARD_VERSION",
            "REWARD_VERSIONS", "LOAD_THRESHOLD", "DEFAULT_REWARD_WEIGHTS", "TRACK_SCALES",
-           "DOMAIN_RANDOMISATION"]
+           "DOMAIN_RANDOMISATION", "SUITE_TASK_NAMES", "KNOT"]
 
 # actuator channels of the physics input (state.py): elevator, rudder, thrust (both
 # propulsors together), thrust-vector angle (both together)
 CHANNELS = ("elevator", "rudder", "thrust", "vector")
 # tracked quantities; the reward's tracking term and the metrics use these scales
 TRACKED = ("airspeed", "altitude", "heading")
+KNOT = 0.514444     # m/s
 TRACK_SCALES = {"airspeed": 1.0, "altitude": 5.0, "heading": 0.0872664626}  # m/s, m, rad (5 deg)
 
 @dataclass(frozen=True)
@@ -198,4 +199,17 @@ TASKS = {
                       {"airspeed": 0.0, "altitude": 0.0, "heading": 0.0},
                       turbulence_w20=7.72, gust=True, load_weight=0.0,
                       cost_budget=SAFE_COST_BUDGETS["gust_safe"]),
+    # the benchmark suite's gust task (the -v3 ids): Dryden turbulence of W20 = 20 kt
+    # (MIL-F-8785C low altitude, sigma_w = 1.03 m/s: between the light 15 kt and the moderate
+    # 30 kt) and no discrete gust. The discrete gust of "gust" (2-6 m/s) wrinkles the hull in
+    # 3 of the first 20 validation episodes whatever flies it, the wind-previewing oracle
+    # included: a draw, not a control problem. At 20 kt no reference fails on those episodes
+    # and the oracle's preview is worth 1.2 LQR-zero gaps (README, "Benchmark suite"); at
+    # 25 kt the LQR wrinkles the hull again (1 of 20)
+    "turbulence": Task("turbulence", ("elevator", "rudder", "thrust"),
+                       ("airspeed", "altitude", "heading"),
+                       {"airspeed": 0.0, "altitude": 0.0, "heading": 0.0},
+                       turbulence_w20=10.3, gust=False, load_weight=3.0),
 }
+# the tasks of the benchmark suite's ids (airship_gym.SUITE_TASKS, the -v3 ids)
+SUITE_TASK_NAMES = ("turbulence",)

@@ -18,6 +18,7 @@ FlexAirshipGust-v2: &crossq_default
   normalize: "{'norm_obs': True, 'norm_reward': False}"
 FlexAirshipPitch-v2: *crossq_default
 FlexAirshipHeading-v2: *crossq_default
+FlexAirshipGust-v3: *crossq_default
 FlexAirshipSpeed-v2: *crossq_default
 FlexAirship-v2:
   <<: *crossq_default

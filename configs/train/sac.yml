@@ -46,6 +46,7 @@ FlexAirshipGust-v2: &sac_v2
 FlexAirshipPitch-v2: *sac_v2
 FlexAirshipHeading-v2: *sac_v2
 FlexAirshipSpeed-v2: *sac_v2
+FlexAirshipGust-v3: *sac_v2
 FlexAirship-v2:
   <<: *sac_v2
   n_timesteps: 3.0e+5

@@ -22,6 +22,7 @@ FlexAirshipGust-v2: &tqc_default
 FlexAirshipPitch-v2: *tqc_default
 FlexAirshipHeading-v2: *tqc_default
 FlexAirshipSpeed-v2: *tqc_default
+FlexAirshipGust-v3: *tqc_default
 FlexAirship-v2:
   <<: *tqc_default
   n_timesteps: 3.0e+5

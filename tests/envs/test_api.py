@@ -10,15 +10,21 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.env_match import check_environments_match
 
 import airship_gym  # noqa: F401  (registers the ids)
-from airship_gym.envs import ENV_IDS, LEGACY_ENV_IDS, SAFE_ENV_IDS, V1_ENV_IDS
+from airship_gym.envs import (
+    ENV_IDS,
+    LEGACY_ENV_IDS,
+    SAFE_ENV_IDS,
+    SUITE_ENV_IDS,
+    V1_ENV_IDS,
+)
 
 _SIZES = {"FlexAirship": 4, "FlexAirshipPitch": 2, "FlexAirshipHeading": 1,
           "FlexAirshipSpeed": 1, "FlexAirshipGust": 3, "FlexAirshipPitchSafe": 2,
           "FlexAirshipGustSafe": 3}
-SIZES = {f"{k}-{v}": n for k, n in _SIZES.items() for v in ("v0", "v1", "v2")}
+SIZES = {f"{k}-{v}": n for k, n in _SIZES.items() for v in ("v0", "v1", "v2", "v3")}
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS + SAFE_ENV_IDS)
+@pytest.mark.parametrize("env_id", ENV_IDS + SAFE_ENV_IDS + SUITE_ENV_IDS)
 def test_gymnasium_check_env_with_render(env_id):
     env = gym.make(env_id, render_mode="rgb_array")
     with warnings.catch_warnings():
@@ -59,7 +65,7 @@ def test_versions_v1_current_v0_the_published_physics():
         e.close()
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS + SAFE_ENV_IDS)
+@pytest.mark.parametrize("env_id", ENV_IDS + SAFE_ENV_IDS + SUITE_ENV_IDS)
 def test_sb3_check_env(env_id):
     from stable_baselines3.common.env_checker import check_env as sb3_check
 

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 import airship_gym  # noqa: F401
-from airship_gym.envs import ENV_IDS, SAFE_ENV_IDS
+from airship_gym.envs import ENV_IDS, SAFE_ENV_IDS, SUITE_ENV_IDS
 from airship_gym.envs.tables import OBS_TABLE
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS + SAFE_ENV_IDS)
+@pytest.mark.parametrize("env_id", ENV_IDS + SAFE_ENV_IDS + SUITE_ENV_IDS)
 def test_docstring_names_every_observation_entry(env_id):
     env = gym.make(env_id).unwrapped
     doc = type(env).__doc__
@@ -113,6 +113,8 @@ def test_reward_threshold_is_lqr_level():
 
     for env_id in ENV_IDS + SAFE_ENV_IDS:
         assert gym.spec(env_id).reward_threshold == REWARD_THRESHOLDS[env_id]
+    for env_id in SUITE_ENV_IDS:           # the MPC's (tests/benchmark/test_suite.py)
+        assert gym.spec(env_id).reward_threshold == REWARD_THRESHOLDS.get(env_id)
 
 
 def test_render_without_matplotlib_raises_dependency_not_installed(monkeypatch):
