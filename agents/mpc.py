@@ -48,14 +48,10 @@ from scipy.linalg import block_diag, solve_discrete_are
 
 from agents.lqr import LOAD_DEVIATION, O_ELASTIC, SURFACE_LIMIT, LQRPolicy, _is_elastic
 
-__all__ = ["COST_MARGIN", "HORIZON", "LOAD_LIMIT", "MPCPolicy"]
+__all__ = ["HORIZON", "LOAD_LIMIT", "MPCPolicy"]
 
 HORIZON = 20            # [E] steps: 2 s at 10 Hz, a pitch or yaw time constant and more
 LOAD_LIMIT = 0.9        # [E] M_b / M_w the MPC keeps to: 10 % margin below wrinkling (1.0)
-# [E] on a constrained id the MPC keeps to the cost's load_limit less this margin (the
-# prediction misses turbulence it cannot see; chosen on the first 20 validation episodes of
-# FlexAirshipGustSafe-v3, README "Benchmark suite")
-COST_MARGIN = 0.05
 LOAD_STATIONS = 12      # [E] evenly spaced stations of the constraint (+ each mode's peak)
 SLACK_L1 = 1.0e4        # [E] exact penalty of a load violation (per unit M_w per step) ...
 SLACK_L2 = 1.0e6        # [E] ... and its quadratic part (keeps the QP strictly convex)
@@ -74,7 +70,6 @@ class _PlaneQP:
 
     def __init__(self, core, d: dict, horizon: int, load_limit: float,
                  surface_limit: float | None, Gw: np.ndarray | None = None):
-        import osqp
 
         planes = [p for p in ("longitudinal", "lateral") if p in d]
         pds = [d[p] for p in planes]
@@ -223,11 +218,19 @@ class _PlaneQP:
         self._r_rate = slice(H * nu, H * nu + H * len(pos))
         self._r_load = slice(self._r_rate.stop, self._r_rate.stop + H * nl)
         self.q_slack = np.full(H, SLACK_L1)
-        self.solver = osqp.OSQP()
-        self.solver.setup(P=sparse.csc_matrix(np.triu(Pqp)), q=np.zeros(nv),
-                          A=sparse.csc_matrix(self.Aqp), l=self._l0.copy(), u=self._u0.copy(),
-                          **OSQP_SETTINGS)
+        self._P = sparse.csc_matrix(np.triu(Pqp))
+        self._A = sparse.csc_matrix(self.Aqp)
         self.n_constraints = self.Aqp.shape[0]
+        self.restart()
+
+    def restart(self) -> None:
+        """A fresh solver (OSQP adapts its step size rho and keeps the iterates between
+        solves): an episode's actions then do not depend on the episodes flown before it."""
+        import osqp
+
+        self.solver = osqp.OSQP()
+        self.solver.setup(P=self._P, q=np.zeros(self.nv), A=self._A, l=self._l0.copy(),
+                          u=self._u0.copy(), **OSQP_SETTINGS)
 
     def solve(self, z0: np.ndarray, W: np.ndarray | None = None):
         """(the solution, solved?) for the stacked design state z0 and, with a preview, the
@@ -349,13 +352,12 @@ def _observer(pd, Gw_p: np.ndarray, decay: float = 1.0):
 
 class MPCPolicy(LQRPolicy):
     """The load-constrained linear MPC (module docstring). ``horizon`` in control steps,
-    ``load_limit`` the M_b / M_w it keeps to (None: :meth:`reset` says), ``surface_limit``
-    [rad] the surfaces' command limit (default the other references' +-10 deg; None: the
-    actuators' full range, which scored lower on the gust task's validation episodes).
-    ``observer`` (default): the wind is estimated by a disturbance observer, decaying with the
-    correlation time ``wind_tau`` [s] in the observer and over the horizon (None: a random
-    walk, held). ``solve_times`` (s) and ``fallbacks`` (steps where the LQR law was applied)
-    accumulate over its episodes.
+    ``load_limit`` the M_b / M_w it keeps to, ``surface_limit`` [rad] the surfaces' command
+    limit (default the other references' +-10 deg; None: the actuators' full range, which
+    scored lower on the gust task's validation episodes). ``observer`` (default): the wind
+    is estimated by a disturbance observer, decaying with the correlation time ``wind_tau``
+    [s] in the observer and over the horizon (None: a random walk, held). ``solve_times`` (s)
+    and ``fallbacks`` (steps where the LQR law was applied) accumulate over its episodes.
 
     ``preview=True`` is the **oracle**, an upper reference that no deployable controller
     matches: it reads the environment's true state (the elastic coordinates from the
@@ -364,38 +366,24 @@ class MPCPolicy(LQRPolicy):
     speed, averaged over the hull), which enters the prediction through the wind input
     matrix of the linear model (:func:`_wind_input`)."""
 
-    def __init__(self, horizon: int = HORIZON, load_limit: float | None = None,
+    def __init__(self, horizon: int = HORIZON, load_limit: float = LOAD_LIMIT,
                  surface_limit: float | None = SURFACE_LIMIT, preview: bool = False,
                  observer: bool = True, wind_tau: float | None = WIND_TAU):
         super().__init__("flexible")
         if not (isinstance(horizon, int) and horizon >= 1):
             raise ValueError(f"horizon must be a whole number of steps >= 1, got {horizon!r}")
-        if load_limit is not None and not 0.0 < load_limit <= 1.0:
-            raise ValueError(f"load_limit must be in (0, 1] (or None), got {load_limit!r}")
+        if not 0.0 < load_limit <= 1.0:
+            raise ValueError(f"load_limit must be in (0, 1], got {load_limit!r}")
         self.preview = bool(preview)
         self.observer = bool(observer) and not self.preview
         self.name = "oracle" if self.preview else "mpc"
-        self.horizon = horizon
-        self._load_limit = None if load_limit is None else float(load_limit)
-        self.load_limit = LOAD_LIMIT if load_limit is None else float(load_limit)
+        self.horizon, self.load_limit = horizon, float(load_limit)
         self.surface_limit = surface_limit
         if wind_tau is not None and not wind_tau > 0:
             raise ValueError(f"wind_tau must be > 0 s (or None), got {wind_tau!r}")
         self.wind_tau = wind_tau
         self.solve_times: list[float] = []
         self.fallbacks = 0
-
-    def reset(self, env):
-        """As the LQR's; the load limit (``load_limit=None``): on a constrained id (a cost
-        budget) the env's cost threshold less COST_MARGIN, elsewhere LOAD_LIMIT."""
-        super().reset(env)
-        core = env.unwrapped.core
-        if self._load_limit is not None:
-            self.load_limit = self._load_limit
-        elif core.cost_budget is not None:
-            self.load_limit = float(core.load_limit) - COST_MARGIN
-        else:
-            self.load_limit = LOAD_LIMIT
 
     def _start(self, obs):
         super()._start(obs)
@@ -418,6 +406,7 @@ class MPCPolicy(LQRPolicy):
             _QPS[key] = (_PlaneQP(self.core, self.d, self.horizon, self.load_limit,
                                   self.surface_limit, Gw), obs_gains)
         self.qp, self._obs = _QPS[key]
+        self.qp.restart()            # the QP is shared by the episodes of one design
         self.xa = {p: None for p in ("longitudinal", "lateral")}
 
     def _estimate(self, obs, pd, plane):

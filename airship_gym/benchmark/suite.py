@@ -56,7 +56,7 @@ def episode_cap(env_id: str) -> float:
     env = gym.make(env_id)
     try:
         core = env.unwrapped.core
-        return float(core.steps * core.weights["tracking"])
+        return float(core.max_steps * core.weights["tracking"])
     finally:
         env.close()
 
@@ -74,6 +74,7 @@ def measure(env_id: str, split: str = "test", episodes: int = 20,
 
     if "zero" not in references or "lqr" not in references:
         raise ValueError("the references must include zero and lqr (the normalised scale)")
+    cap = episode_cap(env_id)
     refs, budget = {}, None
     for name in references:
         t0 = time.perf_counter()
@@ -92,7 +93,6 @@ def measure(env_id: str, split: str = "test", episodes: int = 20,
     ref = {"zero": refs["zero"]["mean_return"], "lqr": refs["lqr"]["mean_return"]}
     for s in refs.values():
         s["normalised_score"] = normalised(s["mean_return"], ref)
-    cap = episode_cap(env_id)
     return {"env": env_id, "split": split, "episodes": episodes, "cap": cap,
             "cap_normalised": normalised(cap, ref), "cost_budget": budget, "references": refs,
             "machine": f"{platform.processor() or platform.machine()}"}

@@ -57,6 +57,7 @@ def test_the_inputs_keep_their_range_and_rate_limits():
     env, qp = _started(MPCPolicy())
     z = np.zeros(qp.nz)
     z[0] = 0.2                                        # a pitch error of 11 deg
+    qp.restart()                     # a state unrelated to the first step's plan: solved cold
     x, ok = qp.solve(z, None)
     U = x[:qp.H * qp.nu].reshape(qp.H, qp.nu)
     tol = 1e-2 * (qp.c_hi - qp.c_lo)                 # the ADMM accuracy on the scaled inputs
@@ -92,3 +93,15 @@ def test_the_oracle_avoids_a_wrinkle_the_lqr_meets():
     row = run_episode(env, oracle, 20_002)
     assert row["termination"] == "time_limit" and row["peak_load_ratio"] < 1.0
     assert row["return"] > lqr["return"]
+
+
+def test_an_episode_of_the_mpc_does_not_depend_on_the_episodes_before_it():
+    """The solver restarts each episode (OSQP keeps its iterates and its adapted step size
+    between solves): episode 0 flown first or after episode 1 is the same flight."""
+    from airship_gym.benchmark.episodes import run_episode
+
+    env = gym.make("FlexAirshipGust-v3")
+    p = MPCPolicy(preview=True)
+    first = run_episode(env, p, 20_000)["return"]
+    run_episode(env, p, 20_001)
+    assert run_episode(env, p, 20_000)["return"] == first
