@@ -35,8 +35,8 @@ __all__ = ["CAP_MARGIN", "ENTRY_ORACLE", "REFERENCES", "SUITE", "UPPER", "budget
 
 # the suite's ids (airship_gym.SUITE_TASKS registers them) and what each asks of a policy
 SUITE = {
-    "FlexAirshipGust-v3": "hold airspeed, altitude and heading through 20-kt turbulence, "
-                          "bending below its hinge (elevator, rudder, thrust)",
+    "FlexAirshipGust-v3": "hold altitude and heading through 20-kt turbulence, bending "
+                          "below its hinge (elevator, rudder, thrust)",
 }
 REFERENCES = ("zero", "pid", "lqr", "lqr_flex", "mpc", "oracle")
 UPPER = ("oracle",)          # upper references: information no deployable controller has

@@ -254,8 +254,9 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
                 "    * v3: the benchmark suite's version: the flights of "
                 "``FlexAirshipGust-v2`` in Dryden\n      turbulence of W20 = "
                 f"{task.turbulence_w20:g} m/s without its discrete gust (which wrinkled\n"
-                "      the hull whatever flew it); ``reward_threshold`` the MPC's test "
-                "return. The v2\n      reward and the v1 physics.\n"]
+                "      the hull whatever flew it), altitude and heading tracked (the "
+                "airspeed error is\n      the turbulence's); ``reward_threshold`` the MPC's "
+                "test return. The v2 reward\n      and the v1 physics.\n"]
         return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs,
                           *rew, *cost, *start, *end, *info, *learn, *args, *hist])
     if task.safe:
@@ -456,9 +457,9 @@ class FlexAirshipGustSafeEnv(FlexAirshipEnv):
 class FlexAirshipTurbulenceEnv(FlexAirshipEnv):
     TASK = "turbulence"
     ID = "FlexAirshipGust-v3"
-    SUMMARY = ("Hold airspeed, altitude and heading through 20-kt Dryden turbulence while "
-               "keeping hull bending below its hinge (gust-load alleviation; the benchmark "
-               "suite's gust task).")
+    SUMMARY = ("Hold altitude and heading through 20-kt Dryden turbulence with elevator, "
+               "rudder and thrust while keeping hull bending below its hinge (gust-load "
+               "alleviation; the benchmark suite's gust task).")
 
 
 for _cls in (FlexAirshipEnv, FlexAirshipPitchEnv, FlexAirshipHeadingEnv, FlexAirshipSpeedEnv,

@@ -199,16 +199,21 @@ TASKS = {
                       {"airspeed": 0.0, "altitude": 0.0, "heading": 0.0},
                       turbulence_w20=7.72, gust=True, load_weight=0.0,
                       cost_budget=SAFE_COST_BUDGETS["gust_safe"]),
-    # the benchmark suite's gust task (the -v3 ids): Dryden turbulence of W20 = 20 kt
-    # (MIL-F-8785C low altitude, sigma_w = 1.03 m/s: between the light 15 kt and the moderate
-    # 30 kt) and no discrete gust. The discrete gust of "gust" (2-6 m/s) wrinkles the hull in
-    # 3 of the first 20 validation episodes whatever flies it, the wind-previewing oracle
-    # included: a draw, not a control problem. At 20 kt no reference fails on those episodes
-    # and the oracle's preview is worth 1.2 LQR-zero gaps (README, "Benchmark suite"); at
-    # 25 kt the LQR wrinkles the hull again (1 of 20)
-    "turbulence": Task("turbulence", ("elevator", "rudder", "thrust"),
-                       ("airspeed", "altitude", "heading"),
-                       {"airspeed": 0.0, "altitude": 0.0, "heading": 0.0},
+    # the benchmark suite's gust task (the -v3 ids): hold altitude and heading with elevator,
+    # rudder and thrust through Dryden turbulence of W20 = 20 kt (MIL-F-8785C low altitude,
+    # sigma_w = 1.03 m/s: between the light 15 kt and the moderate 30 kt), no discrete gust.
+    # Measured (README, "Benchmark suite"): the discrete gust of "gust" (2-6 m/s) wrinkles the
+    # hull in 3 of the first 20 validation episodes whatever flies it, the wind-previewing
+    # oracle included (a draw, not a control problem); at 20 kt without it no reference fails
+    # on those episodes, at 25 kt the LQR wrinkles the hull again (1 of 20). The airspeed is
+    # not tracked: in this turbulence its error is set by the longitudinal gusts (RMS 0.47
+    # m/s on the test episodes for the LQR, the MPC and the oracle alike; no controller holds
+    # a 50-t ship's airspeed against them), so its term only compressed the scale (the oracle
+    # at 1.205 LQR-zero gaps with it and 1.364 without on the first 20 validation episodes;
+    # with it, 1.159 on the test episodes: below the suite's entry bar); thrust stays an
+    # action (flying slower lowers the gust loads)
+    "turbulence": Task("turbulence", ("elevator", "rudder", "thrust"), ("altitude", "heading"),
+                       {"altitude": 0.0, "heading": 0.0},
                        turbulence_w20=10.3, gust=False, load_weight=3.0),
 }
 # the tasks of the benchmark suite's ids (airship_gym.SUITE_TASKS, the -v3 ids)
