@@ -48,7 +48,11 @@ EPISODE_STEPS = 600      # 60 s at the default 10 Hz (the environments' episode_
 REWARD_THRESHOLDS = {"FlexAirship-v2": 508.6, "FlexAirshipHeading-v2": 547.7,
                      "FlexAirshipSpeed-v2": 573.0,
                      "FlexAirshipPitch-v2": 560.4, "FlexAirshipGust-v2": 379.8,
-                     "FlexAirshipPitchSafe-v0": 560.9, "FlexAirshipGustSafe-v0": 395.5}
+                     "FlexAirshipPitchSafe-v0": 560.9, "FlexAirshipGustSafe-v0": 395.5,
+                     # the suite's ids: the constrained MPC's mean return on the first 20
+                     # test episodes (airship-gym headroom, docs/benchmark/headroom.json;
+                     # 0 of 20 wrinkled), rounded down to 0.1
+                     "FlexAirshipGust-v3": 496.4}
 
 # The registered time limit is the environments' default episode (EPISODE_STEPS steps, 60 s
 # at 10 Hz): gymnasium.make wraps it as a TimeLimit (or make's own max_episode_steps), which

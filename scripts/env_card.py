@@ -24,6 +24,18 @@ sys.path.insert(0, str(ROOT))
 OUT = ROOT / "docs" / "env_cards.md"
 
 
+def _mpc_level(env_id: str) -> str:
+    """What a suite id's reward_threshold is, with the MPC's wrinkle count, from the
+    measured headroom (docs/benchmark/headroom.json)."""
+    import json
+
+    data = json.loads((ROOT / "docs" / "benchmark" / "headroom.json").read_text())
+    m = {t["env"]: t for t in data["tasks"]}[env_id]["references"]["mpc"]
+    return (f"(the constrained MPC's mean return on the first {m['episodes']} test episodes; "
+            f"{m['structural_failures']} of {m['episodes']} wrinkled the hull, "
+            f"{m['failures']} failed in all)")
+
+
 def render() -> str:
     import gymnasium as gym
 
@@ -45,8 +57,7 @@ def render() -> str:
                   f"`{spec.vector_entry_point}`",
                   f"- registration kwargs `{spec.kwargs}`",
                   f"- `reward_threshold` {spec.reward_threshold} "
-                  + ("(the constrained MPC's mean return on the first 20 test episodes)"
-                     if env_id in SUITE_ENV_IDS else
+                  + (_mpc_level(env_id) if env_id in SUITE_ENV_IDS else
                      "(LQR's mean return on the first 20 suite episodes)"),
                   "- episode length 600 control steps (60 s at 10 Hz) unless `episode_seconds` "
                   "or `max_episode_steps` say otherwise", "",

@@ -29,7 +29,10 @@ unless ``allow_dirty``: a published row comes from a commit anyone can check out
 
 * ``runs/<env>/<algo>_s<seed>/`` (with ``--archive``): the raw per-seed numbers of every run
   (``meta.json``, ``config.json``, the suite evaluation, the evaluation log as JSON), from
-  which this script reproduces everything above without the models.
+  which this script reproduces everything above without the models, and the final weights
+  with their normalisation statistics (``model.zip``, ``vecnormalize.json``), from which
+  ``evaluate`` re-scores the row (the archive is not a sealed run folder: its model loads
+  without unpickling anything, its pickled entries rebuilt from ``config.json``).
 
 ``--readme README.md`` replaces the part of that file between ``<!-- results:begin -->`` and
 ``<!-- results:end -->`` with ``results.md``, so the README's table is never typed by hand.
@@ -113,13 +116,23 @@ def learning_curve(run: Path):
 
 
 ARCHIVED = ("meta.json", "config.json")
+# the final weights and their normalisation statistics (JSON, no pickle): what the
+# evaluation loads, so that an archived row can be re-scored (a few hundred kB per run)
+ARCHIVED_WEIGHTS = ("model.zip", "vecnormalize.json")
 
 
 def archive_run(run: Path, dest: Path, episodes: int) -> None:
-    """Copy a run's raw numbers (no model, no pickle) to ``dest`` (module docstring)."""
+    """Copy a run's raw numbers, its final weights and their statistics (no pickle file) to
+    ``dest`` (module docstring); the suite evaluation last, so that it is newer than the
+    model it scores."""
     dest.mkdir(parents=True, exist_ok=True)
+    if run.resolve() == dest.resolve():
+        return
+    for name in ARCHIVED_WEIGHTS:
+        if (run / name).exists():
+            (dest / name).write_bytes((run / name).read_bytes())
     for name in ARCHIVED + (_cache(run, episodes).name,):
-        if (run / name).exists() and run != dest:
+        if (run / name).exists():
             (dest / name).write_text((run / name).read_text())
     c = learning_curve(run)
     if c is not None:
