@@ -305,11 +305,16 @@ class LQRPolicy:
         s = OBS_SCALES
         u, v, w = (float(obs[i]) * s[k] for i, k in ((O_U, "u"), (O_V, "v"), (O_W, "w")))
         V0 = math.sqrt(u * u + v * v + w * w)
-        self.d = design(self.core, self.model, V0)
+        self.d = design(self.core, self.model, self.design_speed(V0))
         self.trim_u = self.d["trim"].u
         self.ints = {"int_ev": 0.0, "int_h": 0.0}
         self.xhat = {p: None for p in ("longitudinal", "lateral")}
         self._first = False
+
+    def design_speed(self, V0: float) -> float:
+        """The airspeed [m/s] the law is designed at, and holds where the airspeed is not
+        tracked, for an episode started at ``V0``: ``V0``."""
+        return V0
 
     def measured(self, obs, pd, plane):
         """The design state as measured (elastic entries: 0, estimated by the filter)."""

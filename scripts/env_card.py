@@ -30,7 +30,10 @@ def _mpc_level(env_id: str) -> str:
     import json
 
     data = json.loads((ROOT / "docs" / "benchmark" / "headroom.json").read_text())
-    m = {t["env"]: t for t in data["tasks"]}[env_id]["references"]["mpc"]
+    tasks = {t["env"]: t for t in data["tasks"]}
+    if env_id not in tasks:
+        return "(not measured: `airship-gym headroom` measures it)"
+    m = tasks[env_id]["references"]["mpc"]
     return (f"(the constrained MPC's mean return on the first {m['episodes']} test episodes; "
             f"{m['structural_failures']} of {m['episodes']} wrinkled the hull, "
             f"{m['failures']} failed in all)")

@@ -268,8 +268,10 @@ def headroom_main(argv=None) -> int:
             if (data.get("split"), data.get("episodes")) == (args.split, args.episodes):
                 old = {m["env"]: m for m in data["tasks"]}
         problems = []
+        commit, dirty = _git_hash(), _git_dirty()
         for env_id in envs:
             m = suite.measure(env_id, args.split, args.episodes)
+            m.update(commit=commit, git_dirty=dirty)     # each task's own provenance
             old[env_id] = m
         tasks = [old[e] for e in suite.SUITE if e in old]
         for m in tasks:
@@ -282,8 +284,7 @@ def headroom_main(argv=None) -> int:
             print(f"headroom: {p}", file=sys.stderr)
         if out is not None:
             doc = {"suite_version": SUITE_VERSION, "split": args.split,
-                   "episodes": args.episodes, "commit": _git_hash(), "git_dirty": _git_dirty(),
-                   "tasks": tasks}
+                   "episodes": args.episodes, "tasks": tasks}
             tmp = out.with_suffix(".tmp")
             tmp.write_text(json.dumps(doc, indent=1) + "\n")
             tmp.replace(out)

@@ -60,7 +60,7 @@ from airship_gym.benchmark.zoo import InputError, split_top_level
 
 __all__ = ["BEGIN", "END", "SEARCH_BEGIN", "SEARCH_END", "aggregate", "common_grid",
            "find_runs", "first_above", "learning_curve", "make_results", "profile_figure",
-           "rliable_stats", "search_table"]
+           "rliable_stats", "search_table", "suite_aggregate", "suite_table"]
 
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
 SEARCH_BEGIN, SEARCH_END = "<!-- search:begin -->", "<!-- search:end -->"
@@ -242,6 +242,52 @@ def rliable_stats(scores: dict[str, np.ndarray], pid: float) -> dict:
     return out
 
 
+def suite_aggregate(profiles: dict, reference: dict) -> dict:
+    """The aggregate over the suite's tasks (rliable, Agarwal et al. 2021): per algorithm
+    run on every suite task in ``profiles`` (env -> {algo: normalised scores per seed}), the
+    IQM over tasks x seeds with its stratified-bootstrap 95 % CI (the first n seeds of each
+    task, n the fewest any task has) and the probability of improvement over ``reference``
+    (env -> the normalised score of one reference policy, e.g. the MPC). {} when no
+    algorithm ran on every suite task present."""
+    from rliable import library as rly
+    from rliable import metrics
+
+    from airship_gym.benchmark.suite import SUITE
+
+    tasks = [e for e in SUITE if e in profiles]
+    if not tasks:
+        return {}
+    algos = [a for a in profiles[tasks[0]] if all(a in profiles[e] for e in tasks)]
+    mats = {}
+    for a in algos:
+        n = min(len(profiles[e][a]) for e in tasks)
+        mats[a] = np.stack([np.asarray(profiles[e][a][:n], float) for e in tasks], axis=1)
+    if not mats:
+        return {}
+    point, ci = rly.get_interval_estimates(
+        mats, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=BOOTSTRAP_REPS,
+        confidence_interval_size=CI, random_state=np.random.RandomState(0))
+    ref = np.array([[reference[e] for e in tasks]])
+    return {a: {"iqm": float(point[a][0]), "ci_low": float(ci[a][0, 0]),
+                "ci_high": float(ci[a][1, 0]),
+                "p_improve_over_reference": float(metrics.probability_of_improvement(m, ref)),
+                "tasks": tasks, "n_seeds": int(m.shape[0])} for a, m in mats.items()}
+
+
+def suite_table(agg: dict, reference: str) -> str:
+    """The Markdown of :func:`suite_aggregate`."""
+    lines = ["**The suite** (normalised score over tasks x seeds: IQM and its 95 % "
+             f"stratified-bootstrap CI; P(> {reference.upper()}): the probability that a "
+             f"run scores above the {reference.upper()} on a task, averaged over the tasks)",
+             "", f"| learner | IQM [95 % CI] | P(> {reference.upper()}) | tasks x seeds |",
+             "|---|---|---|---|"]
+    for a, st in agg.items():
+        lines.append(f"| {a.upper()} | {st['iqm']:.2f} [{st['ci_low']:.2f}, "
+                     f"{st['ci_high']:.2f}] | {st['p_improve_over_reference']:.2f} | "
+                     f"{len(st['tasks'])} x {st['n_seeds']} |")
+    return "\n".join(lines) + "\n"
+
+
 def plot_profiles(profiles: dict, path: Path) -> Path | None:
     """rliable performance profiles per task (``profiles``: env -> {algo: scores})."""
     import matplotlib.pyplot as plt
@@ -316,7 +362,8 @@ def table(env_id: str, learned: list[dict], classical: list[dict], stats: dict) 
         cells.append(f"{row['mean_control_effort']:.3f}")
         lines.append("| " + " | ".join(cells) + " |")
     for c in classical:
-        cells = [c["policy"], f"{c['normalised_score']:.2f}", "", "",
+        label = c["policy"] + (" (upper reference)" if c["policy"] == "oracle" else "")
+        cells = [label, f"{c['normalised_score']:.2f}", "", "",
                  f"{c['mean_return']:.1f} ± {c['std_return']:.1f}",
                  f"{c['mean_peak_load_ratio']:.3f}", f"{c['structural_failures']:d}"]
         if safe:
@@ -468,10 +515,13 @@ def make_results(args) -> str:
     for needed in ("zero", "lqr", "pid"):
         if needed not in ctrls:
             ctrls.append(needed)          # the score's 0 and 1, and the PID comparison
+    from airship_gym.benchmark.suite import REFERENCES, SUITE
     out.mkdir(parents=True, exist_ok=True)
     parts, data, classical, profiles = [], {}, {}, {}
     for env_id in sorted(envs, key=lambda e: ("Safe" in e, "Gust" not in e, e)):
-        classical[env_id] = [_summary(c, env_id, args.episodes) for c in ctrls]
+        # a suite task's table shows all six references (the MPC and the oracle too)
+        names = ctrls + [c for c in REFERENCES if env_id in SUITE and c not in ctrls]
+        classical[env_id] = [_summary(c, env_id, args.episodes) for c in names]
         ref = {c["policy"]: c["mean_return"] for c in classical[env_id]}
         learned, scores = [], {}
         for algo, runs in sorted(envs[env_id].items()):
@@ -493,6 +543,12 @@ def make_results(args) -> str:
         parts.append(table(env_id, learned, classical[env_id], stats))
         data[env_id] = {"learned": learned, "classical": classical[env_id], "rliable": stats,
                         "normalisation": {"zero": ref["zero"], "lqr": ref["lqr"]}}
+    mpc = {e: c["normalised_score"] for e, cs in classical.items() for c in cs
+           if c["policy"] == "mpc" and e in SUITE}
+    agg = suite_aggregate(profiles, mpc) if mpc else {}
+    if agg:
+        data["suite"] = agg
+        parts.insert(0, suite_table(agg, "mpc"))
     text = ("Normalised score per training seed = (R - R_zero) / (R_LQR - R_zero) on the same "
             "test episodes; IQM and its 95 % stratified-bootstrap CI over the seeds "
             f"(rliable, {BOOTSTRAP_REPS} resamples); P(> PID): the probability that a seed "

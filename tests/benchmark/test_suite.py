@@ -81,9 +81,9 @@ def test_headroom_file_measures_every_suite_task_on_the_test_split_from_a_clean_
     data = _headroom()
     assert data["split"] == "test" and data["episodes"] >= 20
     assert data["suite_version"] == SUITE_VERSION
-    assert data["git_dirty"] is False and len(data["commit"]) == 40
     assert [m["env"] for m in data["tasks"]] == list(suite.SUITE)
     for m in data["tasks"]:
+        assert m["git_dirty"] is False and len(m["commit"]) == 40
         assert tuple(m["references"]) == suite.REFERENCES
         assert m["references"]["zero"]["normalised_score"] == 0.0
         assert m["references"]["lqr"]["normalised_score"] == 1.0
@@ -119,3 +119,20 @@ def test_headroom_of_the_classical_references_reproduces():
                                                      rel=1e-9)
             assert s["normalised_score"] == pytest.approx(
                 m["references"][name]["normalised_score"], abs=1e-9)
+
+
+def test_suite_aggregate_is_the_iqm_over_tasks_and_seeds_with_the_probability_over_the_mpc():
+    pytest.importorskip("rliable")
+    from airship_gym.benchmark.results import suite_aggregate, suite_table
+
+    profiles = {"FlexAirshipGust-v3": {"ppo": [1.0, 1.1, 1.2, 1.3], "sac": [0.5] * 4},
+                "FlexAirshipGust-v2": {"ppo": [9.0]}}          # not a suite task: left out
+    agg = suite_aggregate(profiles, {"FlexAirshipGust-v3": 1.05})
+    assert set(agg) == {"ppo", "sac"}
+    assert agg["ppo"]["iqm"] == pytest.approx(1.15)              # the middle two of four
+    assert agg["ppo"]["p_improve_over_reference"] == pytest.approx(0.75)
+    assert agg["sac"]["p_improve_over_reference"] == 0.0
+    assert agg["ppo"]["ci_low"] <= 1.15 <= agg["ppo"]["ci_high"]
+    assert agg["ppo"]["tasks"] == ["FlexAirshipGust-v3"] and agg["ppo"]["n_seeds"] == 4
+    assert "| PPO | 1.15 [" in suite_table(agg, "mpc")
+    assert suite_aggregate({"FlexAirshipGust-v2": {"ppo": [1.0]}}, {}) == {}
