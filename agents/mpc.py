@@ -48,17 +48,10 @@ from scipy.linalg import block_diag, solve_discrete_are
 
 from agents.lqr import LOAD_DEVIATION, O_ELASTIC, SURFACE_LIMIT, LQRPolicy, _is_elastic
 
-__all__ = ["CONSTRAINED_SPEED_OFFSET", "HORIZON", "LOAD_LIMIT", "MPCPolicy"]
+__all__ = ["HORIZON", "LOAD_LIMIT", "MPCPolicy"]
 
 HORIZON = 20            # [E] steps: 2 s at 10 Hz, a pitch or yaw time constant and more
 LOAD_LIMIT = 0.9        # [E] M_b / M_w the MPC keeps to: 10 % margin below wrinkling (1.0)
-# [E] on a constrained id (a cost budget) the MPC keeps to the cost's load_limit and, where
-# the airspeed is not tracked, flies this much below the start speed: the gust load on the
-# hull grows with airspeed (dynamic pressure x gust incidence ~ V w_g). Chosen on the first
-# 10 validation episodes of the suite's turbulence flights: 4 m/s slower gave a mean episode
-# cost of 0.009 and return 448.0, 7 m/s 0.003 and 439.7 (zero-action 0.076, PID 0.124,
-# LQR 0.195; README, "Benchmark suite")
-CONSTRAINED_SPEED_OFFSET = 4.0
 LOAD_STATIONS = 12      # [E] evenly spaced stations of the constraint (+ each mode's peak)
 SLACK_L1 = 1.0e4        # [E] exact penalty of a load violation (per unit M_w per step) ...
 SLACK_L2 = 1.0e6        # [E] ... and its quadratic part (keeps the QP strictly convex)
@@ -363,7 +356,7 @@ def _observer(pd, Gw_p: np.ndarray, decay: float = 1.0):
 class MPCPolicy(LQRPolicy):
     """The load-constrained linear MPC (module docstring). ``horizon`` in control steps,
     ``load_limit`` the M_b / M_w it keeps to and ``speed_offset`` [m/s] how much below the
-    start speed it flies where the airspeed is not tracked (None: :meth:`reset` says),
+    start speed it flies where the airspeed is not tracked (default 0),
     ``surface_limit`` [rad] the surfaces' command limit (default the other references' +-10
     deg; None: the actuators' full range, which scored lower on the gust task's validation
     episodes). ``observer`` (default): the wind is estimated by a disturbance observer,
@@ -378,43 +371,28 @@ class MPCPolicy(LQRPolicy):
     speed, averaged over the hull), which enters the prediction through the wind input
     matrix of the linear model (:func:`_wind_input`)."""
 
-    def __init__(self, horizon: int = HORIZON, load_limit: float | None = None,
+    def __init__(self, horizon: int = HORIZON, load_limit: float = LOAD_LIMIT,
                  surface_limit: float | None = SURFACE_LIMIT, preview: bool = False,
                  observer: bool = True, wind_tau: float | None = WIND_TAU,
-                 speed_offset: float | None = None):
+                 speed_offset: float = 0.0):
         super().__init__("flexible")
-        if speed_offset is not None and not (math.isfinite(speed_offset)
-                                             and speed_offset >= 0.0):
-            raise ValueError(f"speed_offset must be >= 0 m/s (or None), got {speed_offset!r}")
+        if not (math.isfinite(speed_offset) and speed_offset >= 0.0):
+            raise ValueError(f"speed_offset must be >= 0 m/s, got {speed_offset!r}")
         if not (isinstance(horizon, int) and horizon >= 1):
             raise ValueError(f"horizon must be a whole number of steps >= 1, got {horizon!r}")
-        if load_limit is not None and not 0.0 < load_limit <= 1.0:
-            raise ValueError(f"load_limit must be in (0, 1] (or None), got {load_limit!r}")
+        if not 0.0 < load_limit <= 1.0:
+            raise ValueError(f"load_limit must be in (0, 1], got {load_limit!r}")
         self.preview = bool(preview)
         self.observer = bool(observer) and not self.preview
         self.name = "oracle" if self.preview else "mpc"
-        self.horizon = horizon
-        self._asked = (load_limit, speed_offset)
-        self.load_limit = LOAD_LIMIT if load_limit is None else float(load_limit)
-        self.speed_offset = 0.0 if speed_offset is None else float(speed_offset)
+        self.horizon, self.load_limit = horizon, float(load_limit)
+        self.speed_offset = float(speed_offset)
         self.surface_limit = surface_limit
         if wind_tau is not None and not wind_tau > 0:
             raise ValueError(f"wind_tau must be > 0 s (or None), got {wind_tau!r}")
         self.wind_tau = wind_tau
         self.solve_times: list[float] = []
         self.fallbacks = 0
-
-    def reset(self, env):
-        """As the LQR's. What ``None`` left open: on a constrained id (a cost budget) the
-        load limit is the cost's ``load_limit`` and the speed offset
-        CONSTRAINED_SPEED_OFFSET, elsewhere LOAD_LIMIT and 0."""
-        super().reset(env)
-        constrained = env.unwrapped.core.cost_budget is not None
-        limit, offset = self._asked
-        self.load_limit = float(limit if limit is not None else
-                                env.unwrapped.core.load_limit if constrained else LOAD_LIMIT)
-        self.speed_offset = float(offset if offset is not None else
-                                  CONSTRAINED_SPEED_OFFSET if constrained else 0.0)
 
     def design_speed(self, V0: float) -> float:
         """``V0 - speed_offset`` (where the task does not track the airspeed), at least

@@ -33,19 +33,12 @@ SAFE_TASKS = {"FlexAirshipPitchSafe-v0": ("FlexAirshipPitchSafeEnv", "pitch_safe
 # [E] about half of LQR's mean episode cost on the first 20 suite episodes (issue 16: Pitch
 # 0.060, Gust 1.059; PID 0.001 and 1.020, LQR on the flexible model 0.000 and 1.358), so that
 # the constraint binds for the best classical reference; README, "Constrained tasks"
-# turbulence_safe (FlexAirshipGustSafe-v3): [E] between the MPC's mean episode cost and the
-# classical references' lowest on the first 10 validation episodes (0.009 and zero-action's
-# 0.076; PID 0.124, LQR 0.195): their geometric mean 0.026, rounded up; whether it binds and
-# is met on the test episodes is measured (docs/benchmark/headroom.json, tested)
-SAFE_COST_BUDGETS = {"pitch_safe": 0.03, "gust_safe": 0.5, "turbulence_safe": 0.03}
+SAFE_COST_BUDGETS = {"pitch_safe": 0.03, "gust_safe": 0.5}
 _TASK_IDS.update({i: (cls, task, {"cost_budget": SAFE_COST_BUDGETS[task]})
                   for i, (cls, task) in SAFE_TASKS.items()})
 # The benchmark suite's ids (airship_gym.benchmark.suite: each one's headroom measured on the
 # test episodes, docs/benchmark/headroom.json), in the suite's version numbering
-SUITE_TASKS = {"FlexAirshipGust-v3": ("FlexAirshipTurbulenceEnv", "turbulence", {}),
-               "FlexAirshipGustSafe-v3": ("FlexAirshipTurbulenceSafeEnv", "turbulence_safe",
-                                          {"cost_budget": SAFE_COST_BUDGETS["turbulence_safe"],
-                                           "failure_cost": True})}
+SUITE_TASKS = {"FlexAirshipGust-v3": ("FlexAirshipTurbulenceEnv", "turbulence", {})}
 _TASK_IDS.update(SUITE_TASKS)
 EPISODE_STEPS = 600      # 60 s at the default 10 Hz (the environments' episode_seconds)
 

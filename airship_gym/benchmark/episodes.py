@@ -124,11 +124,13 @@ class EpisodeTable:
 
 
 def evaluate(policy, env_id: str, split: str = "test", episodes: int = 20,
-             history_episode: int | None = None, trust_files: bool = False) -> EpisodeTable:
+             history_episode: int | None = None, trust_files: bool = False,
+             env_kwargs: dict | None = None) -> EpisodeTable:
     """Fly ``policy`` (module docstring) on the first ``episodes`` episodes of ``split``
     (``validation`` or ``test``) of ``env_id``: an :class:`EpisodeTable`. With
     ``history_episode``, that episode's time histories go to ``table.history``;
-    ``trust_files`` loads a model file without its run folder's seal."""
+    ``trust_files`` loads a model file without its run folder's seal; ``env_kwargs`` go to
+    ``gymnasium.make`` (a variant of the id: not what the published scores fly)."""
     import gymnasium as gym
 
     import airship_gym  # noqa: F401  (registers the ids)
@@ -139,7 +141,7 @@ def evaluate(policy, env_id: str, split: str = "test", episodes: int = 20,
         raise ValueError(f"plot_episode must be in 0..{episodes - 1}, got {history_episode}")
     if isinstance(policy, str):
         policy = load_policy(policy, trust_files)
-    env = gym.make(env_id)
+    env = gym.make(env_id, **(env_kwargs or {}))
     try:
         rows, hist = [], {}
         for i, s in enumerate(ep_seeds):

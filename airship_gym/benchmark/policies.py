@@ -242,11 +242,36 @@ def is_model(spec: str) -> bool:
     return spec.endswith(".zip") or Path(spec).exists()
 
 
+def run_residual(path: str | Path) -> tuple[str, float] | None:
+    """(reference, scale) when the model's run (its ``config.json``) trained a residual on a
+    reference controller (agents.residual), else None."""
+    run = run_folder(path)
+    cfg = run / "config.json" if run is not None else None
+    if cfg is None or not cfg.is_file():
+        return None
+    try:
+        hp = json.loads(cfg.read_text()).get("hyperparameters", {})
+    except (OSError, UnicodeDecodeError, ValueError, AttributeError) as exc:
+        raise InputError(f"{cfg} is not readable JSON ({exc})") from None
+    if "residual_base" not in hp and "residual_scale" not in hp:
+        return None
+    from agents.residual import DEFAULT_SCALE
+
+    return hp.get("residual_base", "lqr"), float(hp.get("residual_scale", DEFAULT_SCALE))
+
+
 def load_policy(spec: str, trust_files: bool = False):
     """A reference controller of ``agents/`` by name, or a saved SB3 model by path
-    (``trust_files``: without its run folder's seal)."""
+    (``trust_files``: without its run folder's seal; a residual run's model is flown on top
+    of its reference controller)."""
     if is_model(spec):
-        return SB3Policy(spec, trust_files)
+        learned = SB3Policy(spec, trust_files)
+        residual = run_residual(spec)
+        if residual is None:
+            return learned
+        from agents.residual import ResidualPolicy
+
+        return ResidualPolicy(learned, *residual)
     from agents.controllers import make_policy
 
     return make_policy(spec)

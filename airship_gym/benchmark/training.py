@@ -77,7 +77,7 @@ class TrainArgs:
     """The arguments of one training run (the command line's options, one per field)."""
 
     algo: str = "ppo"
-    """ppo, sac, tqc, crossq or ppo_lag"""
+    """ppo, sac, tqc, crossq, ppo_lag or ppo_res (PPO as a residual on a reference)"""
     env: str = DEFAULT_ENV
     """registered environment id"""
     seed: int = 0
@@ -139,14 +139,14 @@ class SplitSeeds(gym.Wrapper):
 
 
 def algo_class(algo: str):
-    """The SB3 / sb3-contrib class of ``algo`` (PPO for ppo_lag)."""
+    """The SB3 / sb3-contrib class of ``algo`` (PPO for ppo_lag and ppo_res)."""
     import stable_baselines3 as sb3
 
     if algo in ("tqc", "crossq"):
         import sb3_contrib
 
         return {"tqc": sb3_contrib.TQC, "crossq": sb3_contrib.CrossQ}[algo]
-    return {"ppo": sb3.PPO, "sac": sb3.SAC, "ppo_lag": sb3.PPO}[algo]
+    return {"ppo": sb3.PPO, "sac": sb3.SAC, "ppo_lag": sb3.PPO, "ppo_res": sb3.PPO}[algo]
 
 
 def resumed_config(run: Path, args: TrainArgs) -> tuple[dict | None, dict]:
@@ -257,6 +257,7 @@ def train(args: TrainArgs, after_eval=None) -> Path:
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     budget = _cost_budget(args, env_kw) if args.algo == "ppo_lag" else None
+    residual = _residual(cfg)
     if resume is None:
         run = Path(args.out) if args.out else (
             ROOT / "runs" / args.env / f"{args.algo}_s{args.seed}_{time.strftime('%Y%m%d-%H%M%S')}")
@@ -271,10 +272,14 @@ def train(args: TrainArgs, after_eval=None) -> Path:
     from airship_gym.envs.sb3 import make_sb3_vec_env
 
     torch.set_num_threads(1)
-    venv = VecMonitor(make_sb3_vec_env(args.env, num_envs=n, seed=train_seeds[0], **env_kw))
+    venv = make_sb3_vec_env(args.env, num_envs=n, seed=train_seeds[0], **env_kw)
     # the same wrapper chain as training, so EvalCallback can copy the VecNormalize statistics
-    eval_env = VecMonitor(DummyVecEnv([lambda: SplitSeeds(gym.make(args.env, **env_kw),
-                                                          val_seeds)]))
+    eval_env = DummyVecEnv([lambda: SplitSeeds(gym.make(args.env, **env_kw), val_seeds)])
+    if residual is not None:                   # the learner corrects a reference controller
+        from agents.residual import ResidualVecEnv
+
+        venv, eval_env = (ResidualVecEnv(v, *residual) for v in (venv, eval_env))
+    venv, eval_env = VecMonitor(venv), VecMonitor(eval_env)
     ck = run / "checkpoints"
     # the latest checkpoint (its step count names its model, statistics and replay buffer);
     # one the seal does not list yet (the run was stopped while writing it) is passed over
@@ -468,6 +473,21 @@ def _Checkpoint(*args, **kwargs):
             return out
 
     return Checkpoint(*args, **kwargs)
+
+
+def _residual(cfg: dict) -> tuple[str, float] | None:
+    """(reference, scale) of a residual learner's config (``residual_base``,
+    ``residual_scale``; agents.residual), or None; ConfigError naming a bad setting."""
+    if "residual_base" not in cfg and "residual_scale" not in cfg:
+        return None
+    from agents.residual import DEFAULT_SCALE, check_residual
+
+    base, scale = cfg.get("residual_base", "lqr"), cfg.get("residual_scale", DEFAULT_SCALE)
+    try:
+        check_residual(base, scale)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    return base, float(scale)
 
 
 def _cost_budget(args: TrainArgs, env_kw: dict) -> float:

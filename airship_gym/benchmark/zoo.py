@@ -238,12 +238,13 @@ def split_top_level(text: str, sep: str = ",") -> list[str]:
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIGS = ROOT / "configs" / "train"
-ALGOS = ("ppo", "sac", "tqc", "crossq", "ppo_lag")
+ALGOS = ("ppo", "sac", "tqc", "crossq", "ppo_lag", "ppo_res")
 OFF_POLICY = ("sac", "tqc", "crossq")   # with a replay buffer (saved with the checkpoints)
 # the zoo's settings written as Python expressions (parsed by parse_expr)
 EXPR_KEYS = ("env_kwargs", "policy_kwargs", "normalize")
 # the zoo keys of the run, not of the learner's constructor
-RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs", "lambda_lr")
+RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs", "lambda_lr",
+            "residual_base", "residual_scale")
 # constructor arguments the training sets itself (a config cannot move a run to a GPU,
 # silence its logs or reseed it behind the run's back)
 RESERVED = ("env", "seed", "device", "tensorboard_log", "verbose", "_init_setup_model")
@@ -339,7 +340,7 @@ def rollout_steps(algo: str, cfg: dict) -> int:
     """Environment steps per learner iteration: a PPO rollout (n_steps x n_envs; SB3's
     default n_steps 2048), else one step of every airship (n_envs)."""
     n = max(1, int(cfg.get("n_envs", 1)))
-    return int(cfg.get("n_steps", 2048)) * n if algo in ("ppo", "ppo_lag") else n
+    return int(cfg.get("n_steps", 2048)) * n if algo in ("ppo", "ppo_lag", "ppo_res") else n
 
 
 def whole_rollouts(steps: int, rollout: int) -> int:

@@ -10,15 +10,13 @@ from airship_gym.envs.flex_airship import (
     FlexAirshipPitchSafeEnv,
     FlexAirshipSpeedEnv,
     FlexAirshipTurbulenceEnv,
-    FlexAirshipTurbulenceSafeEnv,
 )
 from airship_gym.envs.vector import FlexAirshipVectorEnv
 
 __all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
            "FlexAirshipSpeedEnv", "FlexAirshipGustEnv", "FlexAirshipPitchSafeEnv",
-           "FlexAirshipGustSafeEnv", "FlexAirshipTurbulenceEnv",
-           "FlexAirshipTurbulenceSafeEnv", "FlexAirshipVectorEnv", "ENV_IDS", "SAFE_ENV_IDS",
-           "SUITE_ENV_IDS", "V1_ENV_IDS", "LEGACY_ENV_IDS"]
+           "FlexAirshipGustSafeEnv", "FlexAirshipTurbulenceEnv", "FlexAirshipVectorEnv",
+           "ENV_IDS", "SAFE_ENV_IDS", "SUITE_ENV_IDS", "V1_ENV_IDS", "LEGACY_ENV_IDS"]
 
 # the current ids (issue 14 physics, issue 16 reward), the constrained ids, the v1 ids
 # (issue 14 physics, the v1 reward) and the v0 ids of the first published baselines
@@ -26,6 +24,6 @@ ENV_IDS = ("FlexAirship-v2", "FlexAirshipPitch-v2", "FlexAirshipHeading-v2",
            "FlexAirshipSpeed-v2", "FlexAirshipGust-v2")
 SAFE_ENV_IDS = ("FlexAirshipPitchSafe-v0", "FlexAirshipGustSafe-v0")
 # the benchmark suite's ids (airship_gym.benchmark.suite): the suite's version numbering
-SUITE_ENV_IDS = ("FlexAirshipGust-v3", "FlexAirshipGustSafe-v3")
+SUITE_ENV_IDS = ("FlexAirshipGust-v3",)
 V1_ENV_IDS = tuple(i.replace("-v2", "-v1") for i in ENV_IDS)
 LEGACY_ENV_IDS = tuple(i.replace("-v2", "-v0") for i in ENV_IDS)

@@ -140,7 +140,7 @@ class EnvConfig:
     elastic_obs: str = "bending"
     n_sensors: int = 4
     load_limit: float = 0.7
-    failure_cost: bool | None = None
+    failure_cost: bool = False
     wind_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
     turbulence_w20: float | None = None
     gust: bool | None = None
@@ -197,7 +197,10 @@ class EnvConfig:
         out["elastic_obs"] = _choice("elastic_obs", d.get("elastic_obs", "bending"), ELASTIC_OBS)
         out["n_sensors"] = _int("n_sensors", d.get("n_sensors", 4), 1, MAX_SENSORS)
         out["load_limit"] = _real("load_limit", d.get("load_limit", 0.7), 0.0, 1.0, lo_open=True)
-        out["failure_cost"] = _opt_bool("failure_cost", d.get("failure_cost"))
+        fc = d.get("failure_cost", False)
+        if not isinstance(fc, bool | np.bool_):
+            raise TypeError(f"failure_cost must be True or False, got {type(fc).__name__} {fc!r}")
+        out["failure_cost"] = bool(fc)
         w = d.get("wind_ned", (0.0, 0.0, 0.0))
         if isinstance(w, str | bytes | Mapping) or not hasattr(w, "__len__"):
             raise TypeError(f"wind_ned must be 3 numbers (north, east, down) [m/s], got {w!r}")

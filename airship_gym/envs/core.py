@@ -237,8 +237,7 @@ class AirshipCore:
         # a failure ending charges the rest of the episode at the worst cost of a flying step,
         # 1 - load_limit (a step at M_b / M_w >= 1 ends the episode), so that no crash meets a
         # cost budget that flying would not
-        self.failure_cost = (self.task.failure_cost if cfg.failure_cost is None
-                             else cfg.failure_cost)
+        self.failure_cost = bool(cfg.failure_cost)
         self._failure_codes = np.array(sorted(FAILURES))
         self.steady = SteadyWind(cfg.wind_ned)
         self.w20 = self.task.turbulence_w20 if cfg.turbulence_w20 is None else cfg.turbulence_w20

@@ -50,8 +50,7 @@ from airship_gym.envs.tasks import (
 
 __all__ = ["FlexAirshipEnv", "FlexAirshipPitchEnv", "FlexAirshipHeadingEnv",
            "FlexAirshipSpeedEnv", "FlexAirshipGustEnv", "FlexAirshipPitchSafeEnv",
-           "FlexAirshipGustSafeEnv", "FlexAirshipTurbulenceEnv", "FlexAirshipTurbulenceSafeEnv",
-           "RENDER_FPS"]
+           "FlexAirshipGustSafeEnv", "FlexAirshipTurbulenceEnv", "RENDER_FPS"]
 
 RENDER_FPS = 10
 
@@ -162,16 +161,13 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    at the end. With ``failure_cost=True`` a failure ending adds the steps left x "
             "(1 - load_limit),\n    the worst cost of a flying step, to that step's cost, so "
             "that crashing never meets a budget.\n    "
-            + ("This id sets ``failure_cost=True``.\n    " if task.failure_cost else "")
             + (f"Episode cost budget: ``cost_budget`` = {task.cost_budget:g} (the "
                "registration's kwarg,\n    ``env.unwrapped.cost_budget``); "
                "``airship_gym.envs.safe.SafetyGymnasiumStep`` gives the\n    "
                "Safety-Gymnasium six-tuple step (obs, reward, cost, terminated, truncated, "
                "info).\n" if task.safe else
-               ("The constrained id ``FlexAirshipGustSafe-v3`` takes the load out of the "
-                "reward and\n    gives a budget.\n" if task_name in SUITE_TASK_NAMES else
-                "The constrained ids (``FlexAirshipPitchSafe-v0``, ``FlexAirshipGustSafe-v0``) "
-                "take the load\n    out of the reward and give a budget.\n"))]
+               "The constrained ids (``FlexAirshipPitchSafe-v0``, ``FlexAirshipGustSafe-v0``) "
+               "take the load\n    out of the reward and give a budget.\n")]
     cmd = ", ".join(f"{q} +-{r:g} {'m/s' if q == 'airspeed' else 'm' if q == 'altitude' else 'deg'}"
                     for q, r in task.command.items() if r) or "none (hold the initial values)"
     wind = []
@@ -233,8 +229,8 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    | elastic_obs | \"bending\" | \"bending\", \"modal\" or \"none\" |",
             "    | n_sensors | 4 | bending sensor stations |",
             "    | load_limit | 0.7 | M_b / M_w above which cost accrues |",
-            f"    | failure_cost | {task.failure_cost} | a failure ending adds the rest of "
-            "the episode at 1 - load_limit per step to its cost |",
+            "    | failure_cost | False | a failure ending adds the rest of the episode at "
+            "1 - load_limit per step to its cost |",
             "    | wind_ned | (0, 0, 0) | steady wind [m/s] |",
             "    | turbulence_w20 | task's | Dryden W20 [m/s] |",
             "    | gust | task's | a discrete gust per episode |",
@@ -259,13 +255,8 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
                 "``FlexAirshipGust-v2`` in Dryden\n      turbulence of W20 = "
                 f"{task.turbulence_w20:g} m/s without its discrete gust (which wrinkled\n"
                 "      the hull whatever flew it), altitude and heading tracked (the "
-                "airspeed error is\n      the turbulence's)"
-                + ("; the load a cost above ``load_limit`` with a failure ending\n      "
-                   "charged the rest of the episode (``failure_cost=True``) and a budget "
-                   "that\n      zero-action, PID and LQR exceed and the MPC meets"
-                   if task.safe else "")
-                + "; ``reward_threshold`` the MPC's test return.\n      The v2 reward "
-                "and the v1 physics.\n"]
+                "airspeed error is\n      the turbulence's); ``reward_threshold`` the MPC's "
+                "test return. The v2 reward\n      and the v1 physics.\n"]
         return "\n".join([f"{cls_name}: {summary.split('.')[0]}.\n", *core_doc, *act, *obs,
                           *rew, *cost, *start, *end, *info, *learn, *args, *hist])
     if task.safe:
@@ -471,16 +462,7 @@ class FlexAirshipTurbulenceEnv(FlexAirshipEnv):
                "alleviation; the benchmark suite's gust task).")
 
 
-class FlexAirshipTurbulenceSafeEnv(FlexAirshipEnv):
-    TASK = "turbulence_safe"
-    ID = "FlexAirshipGustSafe-v3"
-    SUMMARY = ("Hold altitude and heading through 20-kt Dryden turbulence with elevator, "
-               "rudder and thrust, the hull's bending load a constraint (a per-step cost, a "
-               "failure ending charged the rest of the episode, an episode budget); the "
-               "benchmark suite's constrained task.")
-
-
 for _cls in (FlexAirshipEnv, FlexAirshipPitchEnv, FlexAirshipHeadingEnv, FlexAirshipSpeedEnv,
              FlexAirshipGustEnv, FlexAirshipPitchSafeEnv, FlexAirshipGustSafeEnv,
-             FlexAirshipTurbulenceEnv, FlexAirshipTurbulenceSafeEnv):
+             FlexAirshipTurbulenceEnv):
     _cls.__doc__ = _docstring(_cls.__name__, _cls.ID, _cls.TASK, _cls.SUMMARY)

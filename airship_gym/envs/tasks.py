@@ -157,9 +157,6 @@ class Task:
             constrained (safe) tasks, where the load is the cost.
         cost_budget: the episode cost budget of a constrained task (None: not one); the
             registration passes it as the ``cost_budget`` kwarg.
-        failure_cost: whether a failure ending charges the rest of the episode at the worst
-            per-step cost (the default of the ``failure_cost`` kwarg; the suite's constrained
-            task, so that crashing never meets its budget).
     """
 
     name: str
@@ -170,7 +167,6 @@ class Task:
     gust: bool = False
     load_weight: float = 1.0
     cost_budget: float | None = None
-    failure_cost: bool = False
 
     @property
     def safe(self) -> bool:
@@ -219,14 +215,6 @@ TASKS = {
     "turbulence": Task("turbulence", ("elevator", "rudder", "thrust"), ("altitude", "heading"),
                        {"altitude": 0.0, "heading": 0.0},
                        turbulence_w20=10.3, gust=False, load_weight=3.0),
-    # the suite's constrained task (FlexAirshipGustSafe-v3): the same flights, the load out
-    # of the reward and in the cost, a failure ending charged the rest of the episode
-    # (failure_cost), the budget in airship_gym.SAFE_COST_BUDGETS
-    "turbulence_safe": Task("turbulence_safe", ("elevator", "rudder", "thrust"),
-                            ("altitude", "heading"), {"altitude": 0.0, "heading": 0.0},
-                            turbulence_w20=10.3, gust=False, load_weight=0.0,
-                            cost_budget=SAFE_COST_BUDGETS["turbulence_safe"],
-                            failure_cost=True),
 }
 # the tasks of the benchmark suite's ids (airship_gym.SUITE_TASKS, the -v3 ids)
-SUITE_TASK_NAMES = ("turbulence", "turbulence_safe")
+SUITE_TASK_NAMES = ("turbulence",)

@@ -26,7 +26,6 @@ FlexAirshipSpeed-v2: *ppo_default
 FlexAirshipGust-v2: *ppo_default
 # the benchmark suite's ids (the same starting point)
 FlexAirshipGust-v3: *ppo_default
-FlexAirshipGustSafe-v3: *ppo_default
 # PPO on the constrained ids ignores the cost (it is not in their reward): the unconstrained
 # reference of the PPO-Lagrangian rows
 FlexAirshipPitchSafe-v0: *ppo_default

@@ -21,4 +21,3 @@ FlexAirshipPitchSafe-v0: &ppo_lag_default
   normalize: true
   lambda_lr: 0.05
 FlexAirshipGustSafe-v0: *ppo_lag_default
-FlexAirshipGustSafe-v3: *ppo_lag_default

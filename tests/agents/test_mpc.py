@@ -105,3 +105,18 @@ def test_an_episode_of_the_mpc_does_not_depend_on_the_episodes_before_it():
     first = run_episode(env, p, 20_000)["return"]
     run_episode(env, p, 20_001)
     assert run_episode(env, p, 20_000)["return"] == first
+
+
+def test_speed_offset_flies_below_the_start_speed_where_the_airspeed_is_free():
+    """FlexAirshipGust-v3 does not track the airspeed: with speed_offset the MPC is designed
+    at, and holds, that much below the start speed."""
+    from airship_gym.benchmark.episodes import run_episode
+
+    env = gym.make("FlexAirshipGust-v3")
+    hist: dict = {}
+    row = run_episode(env, MPCPolicy(speed_offset=4.0), 20_000, hist)
+    v0 = env.unwrapped.core.start[0, 0]
+    assert row["termination"] == "time_limit"
+    assert abs(np.mean(hist["airspeed"][-100:]) - (v0 - 4.0)) < 1.0
+    with pytest.raises(ValueError, match="speed_offset"):
+        MPCPolicy(speed_offset=-1.0)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import airship_gym
-from airship_gym.envs import SAFE_ENV_IDS, SUITE_ENV_IDS
+from airship_gym.envs import SAFE_ENV_IDS
 from airship_gym.envs.safe import SafetyGymnasiumStep, make_safe
 
 
@@ -22,7 +22,7 @@ def _rollout(env, seed, steps, action_seed=3):
     return out
 
 
-@pytest.mark.parametrize("env_id", SAFE_ENV_IDS + SUITE_ENV_IDS[1:])
+@pytest.mark.parametrize("env_id", SAFE_ENV_IDS)
 def test_safe_ids_cost_is_the_load_above_the_limit_and_not_in_the_reward(env_id):
     env = gym.make(env_id)
     core = env.unwrapped.core
@@ -32,10 +32,7 @@ def test_safe_ids_cost_is_the_load_above_the_limit_and_not_in_the_reward(env_id)
     rows = _rollout(env, 2, 300)
     costs = np.array([r[2] for r in rows])
     ratio = np.array([r[4] for r in rows])
-    expected = np.maximum(0.0, ratio - core.load_limit)
-    if core.failure_cost and len(rows) < 300:       # a failure ending: the steps left charged
-        expected[-1] += (core.max_steps - len(rows)) * (1.0 - core.load_limit)
-    np.testing.assert_allclose(costs, expected, rtol=1e-12, atol=0.0)
+    assert np.array_equal(costs, np.maximum(0.0, ratio - core.load_limit))
     assert all(r[3] == 0.0 for r in rows)          # the load term is out of the reward
     # the reward is the sum of the other terms (as in every id)
     info = env.unwrapped.core.info_row(0)
@@ -126,22 +123,3 @@ def test_a_crash_cannot_meet_a_budget_with_the_failure_cost():
     charge = (600 - n) * (1.0 - 0.7)
     assert info2["cost"] == pytest.approx(info["cost"] + charge, rel=1e-12)
     assert info2["episode_cost"] == pytest.approx(total2) and total2 > 100 * budget
-
-
-def test_the_suite_constrained_id_charges_a_crash_by_registration():
-    """FlexAirshipGustSafe-v3 sets failure_cost in its registration: full elevator down
-    violates its budget with no kwarg given."""
-    env = gym.make("FlexAirshipGustSafe-v3")
-    assert env.spec.kwargs["failure_cost"] is True and env.unwrapped.core.failure_cost
-    env.reset(seed=10_000)
-    a = np.zeros(env.action_space.shape, np.float32)
-    a[0] = -1.0
-    while True:
-        _, _, term, trunc, info = env.step(a)
-        if term or trunc:
-            break
-    assert term and info["termination"] in ("envelope", "wrinkling")
-    assert info["episode_cost"] > 100 * env.unwrapped.cost_budget
-    # the kwarg still switches it off (the older behaviour, on request)
-    assert gym.make("FlexAirshipGustSafe-v3", failure_cost=False).unwrapped.core.failure_cost \
-        is False
