@@ -339,13 +339,16 @@ def profile_figure(profiles: dict):
 def table(env_id: str, learned: list[dict], classical: list[dict], stats: dict) -> str:
     """One task's Markdown: the rliable row per learner, the classical rows, the compute."""
     episodes = classical[0]["episodes"]
+    from airship_gym.benchmark.suite import SUITE
+
     safe = any("cost_budget" in c for c in classical)
     budget = classical[0].get("cost_budget")
+    cost = safe or env_id in SUITE          # a suite task shows the cost without a budget
     head = (f"**{env_id}** ({episodes} test episodes, suite v{SUITE_VERSION}; "
             "normalised score: zero-action 0, LQR 1" +
             (f"; episode cost budget {budget:g}" if safe else "") + ")")
     cols = ["policy", "normalised: IQM [95 % CI]", "P(> PID)", "per seed", "return",
-            "peak M/M_w", "wrinkled"] + (["episode cost"] if safe else []) + ["effort"]
+            "peak M/M_w", "wrinkled"] + (["episode cost"] if cost else []) + ["effort"]
     lines = [head, "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for row in learned:
         st = stats[row["algo"]]
@@ -359,6 +362,8 @@ def table(env_id: str, learned: list[dict], classical: list[dict], stats: dict) 
             within = sum(c <= budget for c in costs)
             cells.append(f"{np.mean(costs):.3f} (per seed {', '.join(f'{c:.2f}' for c in costs)};"
                          f" {within}/{len(costs)} within)")
+        elif cost:
+            cells.append(f"{np.mean([e['mean_episode_cost'] for e in row['per_seed']]):.3f}")
         cells.append(f"{row['mean_control_effort']:.3f}")
         lines.append("| " + " | ".join(cells) + " |")
     for c in classical:
@@ -366,7 +371,7 @@ def table(env_id: str, learned: list[dict], classical: list[dict], stats: dict) 
         cells = [label, f"{c['normalised_score']:.2f}", "", "",
                  f"{c['mean_return']:.1f} ± {c['std_return']:.1f}",
                  f"{c['mean_peak_load_ratio']:.3f}", f"{c['structural_failures']:d}"]
-        if safe:
+        if cost:
             cells.append(f"{c['mean_episode_cost']:.3f}")
         cells.append(f"{c['mean_control_effort']:.3f}")
         lines.append("| " + " | ".join(cells) + " |")
@@ -557,7 +562,7 @@ def make_results(args) -> str:
             "`docs/results/runs/`.\n\n" + "\n".join(parts))
     (out / "results.md").write_text(text)
     (out / "results.json").write_text(json.dumps(data, indent=1))
-    plot_curves({e: envs[e] for e in data}, classical, out / "learning_curves.png")
+    plot_curves({e: envs[e] for e in data if e in envs}, classical, out / "learning_curves.png")
     plot_profiles(profiles, out / "performance_profiles.png")
     if args.readme:
         _into_readme(Path(args.readme), text, BEGIN, END)

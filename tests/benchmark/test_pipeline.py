@@ -88,12 +88,19 @@ def test_results_table_from_run_folders(demo_dir, tmp_path):
     assert st["n_seeds"] == 2 and 0.0 <= st["p_improve_over_pid"] <= 1.0
     for fig in ("learning_curves.png", "performance_profiles.png"):
         assert (tmp_path / "res" / fig).exists()
-    # the archive holds the raw numbers (no model, no pickle), and reproduces the table
+    # the archive holds the raw numbers, the final weights and their JSON statistics (no
+    # pickle), reproduces the table and re-scores the row
     _results("--runs", tmp_path / "runs", "--episodes", 1, "--out", tmp_path / "res2",
         "--controllers", "zero", "--archive", tmp_path / "archive")
     arch = tmp_path / "archive" / "FlexAirshipPitch-v2" / "ppo_s0"
-    assert sorted(p.name for p in arch.iterdir()) == ["config.json", "evaluations.json",
-                                                      "meta.json", "suite_eval_v1_1.json"]
+    assert sorted(p.name for p in arch.iterdir()) == [
+        "config.json", "evaluations.json", "meta.json", "model.zip", "suite_eval_v1_1.json",
+        "vecnormalize.json"]
+    from airship_gym.benchmark import evaluate
+
+    again = evaluate(str(arch / "model.zip"), "FlexAirshipPitch-v2", "test", 1).summary()
+    cached = json.loads((arch / "suite_eval_v1_1.json").read_text())
+    assert again["mean_return"] == cached["mean_return"]
     _results("--runs", tmp_path / "archive", "--episodes", 1, "--out", tmp_path / "res3",
         "--controllers", "zero")
     assert (tmp_path / "res3" / "results.md").read_text() == \
