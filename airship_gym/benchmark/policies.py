@@ -244,9 +244,15 @@ def is_model(spec: str) -> bool:
 
 def run_residual(path: str | Path) -> tuple[str, float] | None:
     """(reference, scale) when the model's run (its ``config.json``) trained a residual on a
-    reference controller (agents.residual), else None."""
+    reference controller (agents.residual), else None. The run: the sealed folder of the
+    model, else the folder the model lies in (an archived run: ``model.zip`` beside its
+    ``config.json``; ``checkpoints/`` and ``eval/`` files one level below). Only JSON is
+    read, and the reference must be one of agents.residual.BASES."""
     run = run_folder(path)
-    cfg = run / "config.json" if run is not None else None
+    if run is None:
+        here = Path(path).resolve().parent
+        run = here.parent if here.name in ("checkpoints", "eval") else here
+    cfg = run / "config.json"
     if cfg is None or not cfg.is_file():
         return None
     try:

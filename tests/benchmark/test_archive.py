@@ -46,3 +46,16 @@ def test_evaluate_rescores_an_archived_row_to_its_published_number(run):
     again = evaluate(str(run / "model.zip"), run.parent.name, "test", EPISODES).summary()
     assert again["mean_return"] == pytest.approx(published["mean_return"], rel=1e-9)
     assert again["structural_failures"] == published["structural_failures"]
+
+
+def test_an_archived_residual_run_is_flown_on_its_reference():
+    """The archive holds no seal: the residual setting is read from the config.json beside
+    the model (JSON only), so an archived residual row is re-scored as it was trained."""
+    from airship_gym.benchmark.policies import run_residual
+
+    runs = [r for r in _suite_runs() if r.name.startswith("ppo_res_")]
+    assert runs
+    for run in runs:
+        assert run_residual(run / "model.zip") == ("lqr", 0.5)
+    assert all(run_residual(r / "model.zip") is None for r in _suite_runs()
+               if r.name.startswith("ppo_s"))
