@@ -70,7 +70,6 @@ class _PlaneQP:
 
     def __init__(self, core, d: dict, horizon: int, load_limit: float,
                  surface_limit: float | None, Gw: np.ndarray | None = None):
-
         planes = [p for p in ("longitudinal", "lateral") if p in d]
         pds = [d[p] for p in planes]
         self.planes = planes

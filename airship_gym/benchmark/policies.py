@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from airship_gym.benchmark.runs import read_verified, run_folder
-from airship_gym.benchmark.zoo import InputError, normalize_kwargs
+from airship_gym.benchmark.runs import read_verified
+from airship_gym.benchmark.zoo import InputError, normalize_kwargs, residual_setting
 
 __all__ = ["JSONNormalizer", "SB3Policy", "is_model", "load_model", "load_policy",
            "norm_stats_file", "run_normalises", "save_stats_json"]
@@ -165,16 +165,13 @@ def norm_stats_file(path: str | Path) -> Path:
 
 
 def run_normalises(path: str | Path) -> str | None:
-    """The ``normalize`` setting of the model's run (its ``config.json``, as text) when the
-    run normalised the observations, else None (no run folder, or no normalisation)."""
-    run = run_folder(path)
-    cfg = run / "config.json" if run is not None else None
-    if cfg is None or not cfg.is_file():
+    """The ``normalize`` setting of the model's run (its ``config.json``, read as data:
+    :func:`_run_config`; as text) when the run normalised the observations, else None (no
+    run config, or no normalisation)."""
+    cfg = _run_config(Path(path).resolve())
+    if cfg is None:
         return None
-    try:
-        norm = json.loads(cfg.read_text()).get("hyperparameters", {}).get("normalize", False)
-    except (OSError, UnicodeDecodeError, ValueError, AttributeError) as exc:
-        raise InputError(f"{cfg} is not readable JSON ({exc})") from None
+    norm = cfg["hyperparameters"].get("normalize", False)
     kw = normalize_kwargs(norm)
     return repr(norm) if kw is not None and kw.get("norm_obs", True) else None
 
@@ -243,27 +240,11 @@ def is_model(spec: str) -> bool:
 
 
 def run_residual(path: str | Path) -> tuple[str, float] | None:
-    """(reference, scale) when the model's run (its ``config.json``) trained a residual on a
-    reference controller (agents.residual), else None. The run: the sealed folder of the
-    model, else the folder the model lies in (an archived run: ``model.zip`` beside its
-    ``config.json``; ``checkpoints/`` and ``eval/`` files one level below). Only JSON is
-    read, and the reference must be one of agents.residual.BASES."""
-    run = run_folder(path)
-    if run is None:
-        here = Path(path).resolve().parent
-        run = here.parent if here.name in ("checkpoints", "eval") else here
-    cfg = run / "config.json"
-    if cfg is None or not cfg.is_file():
-        return None
-    try:
-        hp = json.loads(cfg.read_text()).get("hyperparameters", {})
-    except (OSError, UnicodeDecodeError, ValueError, AttributeError) as exc:
-        raise InputError(f"{cfg} is not readable JSON ({exc})") from None
-    if "residual_base" not in hp and "residual_scale" not in hp:
-        return None
-    from agents.residual import DEFAULT_SCALE
-
-    return hp.get("residual_base", "lqr"), float(hp.get("residual_scale", DEFAULT_SCALE))
+    """(reference, scale) when the model's run (its ``config.json``, read as data:
+    :func:`_run_config`) trained a residual on a reference controller (agents.residual),
+    else None."""
+    cfg = _run_config(Path(path).resolve())
+    return None if cfg is None else residual_setting(cfg["hyperparameters"])
 
 
 def load_policy(spec: str, trust_files: bool = False):

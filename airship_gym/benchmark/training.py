@@ -62,6 +62,7 @@ from airship_gym.benchmark.zoo import (
     ConfigError,
     apply_set,
     load_config,
+    residual_setting,
     rollout_steps,
     whole_rollouts,
     zoo_settings,
@@ -257,7 +258,7 @@ def train(args: TrainArgs, after_eval=None) -> Path:
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     budget = _cost_budget(args, env_kw) if args.algo == "ppo_lag" else None
-    residual = _residual(cfg)
+    residual = residual_setting(cfg)
     if resume is None:
         run = Path(args.out) if args.out else (
             ROOT / "runs" / args.env / f"{args.algo}_s{args.seed}_{time.strftime('%Y%m%d-%H%M%S')}")
@@ -473,21 +474,6 @@ def _Checkpoint(*args, **kwargs):
             return out
 
     return Checkpoint(*args, **kwargs)
-
-
-def _residual(cfg: dict) -> tuple[str, float] | None:
-    """(reference, scale) of a residual learner's config (``residual_base``,
-    ``residual_scale``; agents.residual), or None; ConfigError naming a bad setting."""
-    if "residual_base" not in cfg and "residual_scale" not in cfg:
-        return None
-    from agents.residual import DEFAULT_SCALE, check_residual
-
-    base, scale = cfg.get("residual_base", "lqr"), cfg.get("residual_scale", DEFAULT_SCALE)
-    try:
-        check_residual(base, scale)
-    except ValueError as exc:
-        raise ConfigError(str(exc)) from None
-    return base, float(scale)
 
 
 def _cost_budget(args: TrainArgs, env_kw: dict) -> float:

@@ -336,6 +336,22 @@ def zoo_settings(cfg: dict) -> tuple[dict, dict | None, dict]:
     return env_kw, norm_kw, hp
 
 
+def residual_setting(hp: dict) -> tuple[str, float] | None:
+    """(reference, scale) of a residual learner's hyperparameters (``residual_base``,
+    ``residual_scale``; agents.residual), or None without either; ConfigError naming a bad
+    setting."""
+    if "residual_base" not in hp and "residual_scale" not in hp:
+        return None
+    from agents.residual import DEFAULT_SCALE, check_residual
+
+    base, scale = hp.get("residual_base", "lqr"), hp.get("residual_scale", DEFAULT_SCALE)
+    try:
+        check_residual(base, scale)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    return base, float(scale)
+
+
 def rollout_steps(algo: str, cfg: dict) -> int:
     """Environment steps per learner iteration: a PPO rollout (n_steps x n_envs; SB3's
     default n_steps 2048), else one step of every airship (n_envs)."""

@@ -1,6 +1,7 @@
 """Gymnasium layer: the task environments, the native vector environment, the SB3 adapter
 and rendering (matplotlib, imported only when rendering)."""
 
+from airship_gym import SUITE_TASKS
 from airship_gym.envs.flex_airship import (
     FlexAirshipEnv,
     FlexAirshipGustEnv,
@@ -24,6 +25,6 @@ ENV_IDS = ("FlexAirship-v2", "FlexAirshipPitch-v2", "FlexAirshipHeading-v2",
            "FlexAirshipSpeed-v2", "FlexAirshipGust-v2")
 SAFE_ENV_IDS = ("FlexAirshipPitchSafe-v0", "FlexAirshipGustSafe-v0")
 # the benchmark suite's ids (airship_gym.benchmark.suite): the suite's version numbering
-SUITE_ENV_IDS = ("FlexAirshipGust-v3",)
+SUITE_ENV_IDS = tuple(SUITE_TASKS)
 V1_ENV_IDS = tuple(i.replace("-v2", "-v1") for i in ENV_IDS)
 LEGACY_ENV_IDS = tuple(i.replace("-v2", "-v0") for i in ENV_IDS)

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from airship_gym import SAFE_COST_BUDGETS
+from airship_gym import SAFE_COST_BUDGETS, SUITE_TASKS
 
 __all__ = ["CHANNELS", "TRACKED", "Task", "TASKS", "RewardTerm", "REWARD_TERMS",
            "failure_floor", "render_reward_kernel", "REWARD_VERSION",
@@ -217,4 +217,4 @@ TASKS = {
                        turbulence_w20=10.3, gust=False, load_weight=3.0),
 }
 # the tasks of the benchmark suite's ids (airship_gym.SUITE_TASKS, the -v3 ids)
-SUITE_TASK_NAMES = ("turbulence",)
+SUITE_TASK_NAMES = tuple(task for _, task, _ in SUITE_TASKS.values())

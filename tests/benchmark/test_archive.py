@@ -59,3 +59,20 @@ def test_an_archived_residual_run_is_flown_on_its_reference():
         assert run_residual(run / "model.zip") == ("lqr", 0.5)
     assert all(run_residual(r / "model.zip") is None for r in _suite_runs()
                if r.name.startswith("ppo_s"))
+
+
+def test_an_archived_normalised_run_without_its_statistics_is_refused(tmp_path):
+    """Without a seal, the run's settings come from the config.json beside the model (as for
+    a sealed run): a normalised model whose statistics are missing is refused, not scored on
+    raw observations."""
+    import shutil
+
+    from airship_gym.benchmark.policies import SB3Policy
+    from airship_gym.benchmark.zoo import InputError
+
+    src = next(r for r in _suite_runs() if r.name.startswith("ppo_s"))
+    run = tmp_path / src.name
+    shutil.copytree(src, run)
+    (run / "vecnormalize.json").unlink()
+    with pytest.raises(InputError, match="normalises the observations"):
+        SB3Policy(str(run / "model.zip"))
