@@ -441,8 +441,13 @@ BENCHMARK_COMMANDS = {
 
 
 def _run(argv: list[str] | None) -> int:
+    program = argv is None
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in BENCHMARK_COMMANDS:
+        if program:                  # the benchmark's numerics (airship_gym.numerics)
+            from airship_gym.numerics import run_portable
+
+            run_portable()
         from airship_gym.benchmark.commands import COMMANDS
 
         return COMMANDS[argv[0]](argv[1:])

@@ -1,7 +1,19 @@
+import importlib.util
 import os
 import tempfile
+from pathlib import Path
 
 import pytest
+
+# The test process computes in the benchmark's portable numerics (airship_gym.numerics), so
+# the stored bit-for-bit references hold on every x86-64 CPU, AVX-512 or not. The module is
+# loaded from its file: importing the package would import numpy before the variables are set.
+_spec = importlib.util.spec_from_file_location(
+    "_airship_gym_numerics", Path(__file__).resolve().parents[1] / "airship_gym" / "numerics.py")
+_numerics = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_numerics)
+if os.environ.get(_numerics.NUMERICS_VARIABLE, "").strip().lower() != "native":
+    os.environ.update(_numerics.portable_environ(os.environ))
 
 # Keep the added-mass cache inside the test session unless the caller chose one.
 os.environ.setdefault("AIRSHIP_GYM_CACHE", os.path.join(os.path.dirname(__file__), "..",

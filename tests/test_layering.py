@@ -16,8 +16,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "airship_gym"
-LAYER = {"_cache": 0, "_jit": 1, "params": 1, "integrators": 2, "model": 2, "wind": 2,
-         "sim": 3, "analysis": 4, "envs": 5, "agents": 6, "studies": 7, "benchmark": 7,
+LAYER = {"_cache": 0, "numerics": 0, "_jit": 1, "params": 1, "integrators": 2, "model": 2,
+         "wind": 2, "sim": 3, "analysis": 4, "envs": 5, "agents": 6, "studies": 7, "benchmark": 7,
          "cli": 8, "generate": 8, "__init__": 8}
 # airship_gym.agents is the repository's agents/ folder (pyproject's package-dir mapping)
 

@@ -9,6 +9,10 @@ from airship_gym.benchmark.commands import COMMANDS
 
 
 def main(argv=None) -> int:
+    if argv is None:                 # a program: the benchmark's numerics (airship_gym.numerics)
+        from airship_gym.numerics import run_portable
+
+        run_portable("python -m airship_gym.benchmark")
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] not in COMMANDS:
         print(f"usage: python -m airship_gym.benchmark {{{','.join(COMMANDS)}}} [options]; "

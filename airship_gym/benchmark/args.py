@@ -45,5 +45,10 @@ def build_parser(cls, description: str = "", prog: str | None = None):
 
 
 def parse_args(cls, argv=None, description: str = "", prog: str | None = None):
-    """An instance of the dataclass ``cls`` from the command line."""
+    """An instance of the dataclass ``cls`` from the command line (``argv`` None: this
+    process's, and the program made portable first: :func:`airship_gym.numerics.run_portable`)."""
+    if argv is None:
+        from airship_gym.numerics import run_portable
+
+        run_portable(prog or "airship-gym")
     return cls(**vars(build_parser(cls, description, prog).parse_args(argv)))

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from airship_gym.benchmark.splits import SUITE_VERSION, seeds
+from airship_gym.numerics import mode as numerics_mode
 
 __all__ = ["HISTORY", "EpisodeTable", "evaluate", "run_episode"]
 
@@ -97,7 +98,8 @@ class EpisodeTable:
         """Means over the episodes: ``mean_return``, ``std_return``, ``mean_peak_load_ratio``,
         ``structural_failures`` (a count), ``mean_control_effort``, ``mean_steps``,
         ``mean_episode_cost`` (``cost_budget`` on a constrained id) and ``mean_rms_<q>`` of
-        each tracked quantity; with the policy, id, split and suite version."""
+        each tracked quantity; with the policy, id, split, suite version and ``numerics``
+        (:func:`airship_gym.numerics.mode`: the bits are those of the tables when portable)."""
         rows, R = self.rows, self.returns()
         out = {"policy": self.policy, "env": self.env_id, "split": self.split,
                "suite_version": SUITE_VERSION, "episodes": self.episodes,
@@ -106,7 +108,8 @@ class EpisodeTable:
                "structural_failures": int(sum(r["structural_failure"] for r in rows)),
                "mean_control_effort": float(np.mean([r["control_effort"] for r in rows])),
                "mean_steps": float(np.mean([r["steps"] for r in rows])),
-               "mean_episode_cost": float(np.mean([r["episode_cost"] for r in rows]))}
+               "mean_episode_cost": float(np.mean([r["episode_cost"] for r in rows])),
+               "numerics": numerics_mode()}
         if self.cost_budget is not None:
             out["cost_budget"] = float(self.cost_budget)
         for k in rows[0]:

@@ -14,7 +14,11 @@ one set per kind of host: ``hashes`` and ``added_mass_entries`` from the host th
 first written on (an Intel Xeon), and ``other_hosts``, each written with
 ``--write-other LABEL`` on another host and checked there against what the code that wrote
 the first set gives on that host (its label says so); the test accepts a rollout
-that matches any one set, with the entries of all sets in its cache.
+that matches any one set, with the entries of all sets in its cache. The test run computes in
+the benchmark's portable numerics (``tests/conftest.py``, ``airship_gym.numerics``), i.e. as
+a host without AVX-512, so the AVX2 set is the one it matches on every x86-64 host; the first
+set serves a test run with ``AIRSHIP_GYM_NUMERICS=native`` on a Xeon like the one that wrote
+it.
 
 What a hash covers, per step: the observation bytes (float32), the reward (float64), the
 terminated/truncated flags and the info values of ``INFO_KEYS`` (float64); per reset, the
