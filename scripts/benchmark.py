@@ -31,8 +31,14 @@ triggers numba compilation or loads its cache):
   per-repeat ratios), the thread count the automatic choice held at the end and the 1-minute
   load average before it.
 
-``--sections`` runs a subset (``model,head_to_head,stability,envs,mpc,vector_load``; default
-all).
+* the learners (``learners``): training steps per second of Stable-Baselines3's and sbx's
+  (JAX, extra ``[jax]``) PPO, SAC and TQC with the published configs
+  (``configs/train/``) on ``FlexAirshipGust-v3``, one torch and one XLA thread each, timed in
+  alternation in segments of one PPO rollout or 1000 off-policy steps after a warm-up; the
+  ratio is the median of the per-segment sbx/SB3 ratios. Skipped, saying so, without sbx.
+
+``--sections`` runs a subset (``model,head_to_head,stability,envs,mpc,vector_load,learners``;
+default all).
 
 Run ``make bench`` or ``OPENBLAS_NUM_THREADS=1 python scripts/benchmark.py [--json]``.
 """
@@ -372,7 +378,85 @@ def bench_vector_load(repeats: int) -> dict:
     return out
 
 
-SECTIONS = ("model", "head_to_head", "stability", "envs", "mpc", "vector_load")
+LEARNER_ENV = "FlexAirshipGust-v3"
+LEARNER_ALGOS = ("ppo", "sac", "tqc")
+
+
+def _learner(algo: str, backend: str, env_id: str):
+    """The learner of ``configs/train/<algo>.yml`` for ``env_id`` from ``backend``, on the
+    training env chain of ``train`` (native vector env, VecMonitor, VecNormalize as the config
+    says), and the environment steps of one timed segment."""
+    import torch
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from airship_gym.benchmark.zoo import (
+        algo_class,
+        load_config,
+        rollout_steps,
+        sbx_policy_kwargs,
+        zoo_settings,
+    )
+    from airship_gym.envs.sb3 import make_sb3_vec_env
+
+    torch.set_num_threads(1)
+    cfg = load_config(algo, env_id)
+    env_kw, norm_kw, hp = zoo_settings(cfg)
+    n = int(cfg.get("n_envs", 1))
+    venv = VecMonitor(make_sb3_vec_env(env_id, num_envs=n, seed=0, **env_kw))
+    if norm_kw is not None:
+        venv = VecNormalize(venv, **{"gamma": float(cfg.get("gamma", 0.99)), **norm_kw})
+    if backend == "sbx":
+        hp["policy_kwargs"] = sbx_policy_kwargs(hp.get("policy_kwargs") or {})
+    model = algo_class(algo, backend)(cfg.get("policy", "MlpPolicy"), venv, seed=0,
+                                      device="cpu", verbose=0, **hp)
+    # PPO: one rollout and its epochs; off-policy: 1000 steps with their updates (past the
+    # random-action phase of learning_starts, which the warm-up covers)
+    segment = rollout_steps(algo, cfg) if algo == "ppo" else 1000
+    warm = segment + (int(cfg.get("learning_starts", 0)) if algo != "ppo" else 0)
+    return model, segment, warm
+
+
+def bench_learners(repeats: int) -> dict:
+    """Training steps per second (environment steps with the learner's updates) of the SB3
+    and the sbx learners of PPO, SAC and TQC with the published configs on the gust task,
+    timed in alternation after a warm-up (JAX's compilation, the replay buffer's random
+    phase); ``learners_skipped`` where sbx is not installed."""
+    from airship_gym.benchmark.zoo import SBX_XLA_FLAGS
+
+    os.environ.setdefault("XLA_FLAGS", SBX_XLA_FLAGS)    # one XLA thread, as training sets
+    try:
+        import sbx
+    except ImportError as exc:
+        return {"learners_skipped": f"sbx is not installed ({exc}): pip install "
+                                    "'airship_gym[jax]'"}
+    import jax
+    import stable_baselines3 as sb3
+
+    out = {"learners_env": LEARNER_ENV, "learners_sb3": sb3.__version__,
+           "learners_sbx": sbx.__version__, "learners_jax": jax.__version__,
+           "learners_repeats": repeats, "learners_loadavg_1min": os.getloadavg()[0]}
+    for algo in LEARNER_ALGOS:
+        print(f"benchmark: {algo} with SB3 and sbx (warm-up, then {repeats} timed segments "
+              "each)", file=sys.stderr)
+        runners = {}
+        for backend in ("sb3", "sbx"):
+            model, segment, warm = _learner(algo, backend, LEARNER_ENV)
+            model.learn(warm)
+
+            def run(model=model, segment=segment):
+                model.learn(segment, reset_num_timesteps=False)
+                return segment
+
+            runners[backend] = run
+        rates = _alternate_rates(runners, repeats)
+        for backend, r in rates.items():
+            out[f"learners_{algo}_{backend}_steps_per_s"] = statistics.median(r)
+        out[f"learners_{algo}_sbx_over_sb3"] = statistics.median(
+            a / b for a, b in zip(rates["sbx"], rates["sb3"], strict=True))
+    return out
+
+
+SECTIONS = ("model", "head_to_head", "stability", "envs", "mpc", "vector_load", "learners")
 
 
 def main() -> int:
@@ -407,6 +491,8 @@ def main() -> int:
         res.update(bench_mpc(2))
     if "vector_load" in sections:
         res.update(bench_vector_load(max(9, args.repeats)))
+    if "learners" in sections:
+        res.update(bench_learners(args.repeats))
     if args.json:
         print(json.dumps(res))
     else:

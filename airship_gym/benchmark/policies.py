@@ -13,7 +13,8 @@ with another pickled entry, or statistics only as a pickle, falls back to the pi
 through :func:`airship_gym.benchmark.runs.read_verified` (symlinks resolved, the bytes
 checked against the run's sealed manifest, then loaded from those bytes). The statistics are
 looked up beside the model's *resolved* location, so a link to a genuine model cannot pair
-it with foreign statistics.
+it with foreign statistics. An sbx model (``train --backend sbx``) pickles its whole flax
+policy, so it loads only through the seal (or ``trust_files``).
 """
 
 from __future__ import annotations
@@ -64,8 +65,9 @@ def load_model(data: bytes, real: Path):
     from airship_gym.benchmark.zoo import ALGOS, algo_class, parse_kwargs
 
     cfg = _run_config(real)
-    if cfg is None or cfg["args"].get("algo") not in ALGOS:
-        return None
+    if cfg is None or cfg["args"].get("algo") not in ALGOS \
+            or cfg["args"].get("backend", "sb3") != "sb3":
+        return None        # sbx pickles its whole policy: only the verified pickle loads it
     hp = cfg["hyperparameters"]
     try:
         entries = json.loads(zipfile.ZipFile(io.BytesIO(data)).read("data"))
@@ -191,7 +193,8 @@ class SB3Policy:
         self.unpickled = self.model is None
         if self.model is None:                 # a pickled entry SB3 must unpickle itself
             data = read_verified(path, trust_files)
-            classes = [sb3.PPO, sb3.SAC, sb3.TD3]
+            classes = _sbx_class(real)
+            classes = classes or [sb3.PPO, sb3.SAC, sb3.TD3]
             try:
                 import sb3_contrib
 
@@ -231,6 +234,17 @@ class SB3Policy:
         if self.norm is not None:
             obs = self.norm.normalize_obs(obs)
         return self.model.predict(obs, deterministic=True)[0]
+
+
+def _sbx_class(real: Path) -> list:
+    """[sbx's class] of a model whose run trained it with ``--backend sbx`` (its config.json),
+    else []."""
+    cfg = _run_config(real)
+    if cfg is None or cfg["args"].get("backend", "sb3") != "sbx":
+        return []
+    from airship_gym.benchmark.zoo import algo_class
+
+    return [algo_class(cfg["args"].get("algo", ""), "sbx")]
 
 
 def is_model(spec: str) -> bool:

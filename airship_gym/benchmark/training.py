@@ -2,6 +2,13 @@
 sb3-contrib; PPO-Lagrangian of ``agents/lagrangian.py``) on the native vector env, evaluated
 during training on the *validation* split only, into a sealed run folder.
 
+* **Backends.** ``--backend sbx`` trains sbx's PPO, SAC, TQC or CrossQ (SB3's JAX port, on
+  SB3's base classes: the same callbacks, checkpoints, replay buffers and run folder) with
+  the same config; torch activation classes of ``policy_kwargs`` become the flax functions
+  of the same name, and XLA gets one thread as torch does (``XLA_FLAGS``, unless set). sbx
+  pickles its flax policy inside the model zip, so its models load only through the run's
+  seal (or ``--trust_files``); the folder is ``<algo>_jax_s<seed>_<time>``, a row of its own.
+
 * **Seeds.** Airship ``i`` of the training vector env is reset with ``seed + i``, all in the
   train split (:func:`airship_gym.benchmark.splits.check_training_seeds` refuses a seed
   whose airships would reach the validation or test split). The training-time evaluation
@@ -59,15 +66,19 @@ from airship_gym.benchmark.zoo import (
     ALGOS,
     OFF_POLICY,
     ROOT,
+    SBX_XLA_FLAGS,
     ConfigError,
     algo_class,
     apply_set,
+    check_backend,
     load_config,
     residual_setting,
     rollout_steps,
+    sbx_policy_kwargs,
     whole_rollouts,
     zoo_settings,
 )
+from airship_gym.numerics import mode as numerics_mode
 
 __all__ = ["SCHEDULE", "SplitSeeds", "TrainArgs", "resumed_config", "train"]
 
@@ -80,6 +91,9 @@ class TrainArgs:
 
     algo: str = "ppo"
     """ppo, sac, tqc, crossq, ppo_lag or ppo_res (PPO as a residual on a reference)"""
+    backend: str = "sb3"
+    """learner library: sb3 (Stable-Baselines3, PyTorch) or sbx (its JAX port; ppo, sac, tqc
+    and crossq; pip install 'airship_gym[jax]')"""
     env: str = DEFAULT_ENV
     """registered environment id"""
     seed: int = 0
@@ -153,8 +167,8 @@ def resumed_config(run: Path, args: TrainArgs) -> tuple[dict | None, dict]:
     except (ValueError, KeyError, TypeError) as exc:
         raise ConfigError(f"--resume {run}: {f.name} is not a train.py config "
                           f"({type(exc).__name__}: {exc})") from None
-    for key in ("algo", "env"):
-        if was.get(key) != getattr(args, key):
+    for key in ("algo", "env", "backend"):
+        if was.get(key, "sb3" if key == "backend" else None) != getattr(args, key):
             raise ConfigError(f"--resume {run}: the run is --{key} {was.get(key)!r}, "
                               f"not {getattr(args, key)!r}")
     return cfg, {k: was[k] for k in SCHEDULE if isinstance(was.get(k), int) and was[k] > 0}
@@ -215,6 +229,7 @@ def train(args: TrainArgs, after_eval=None) -> Path:
     and the learner built, before anything is written or unpickled (InputError)."""
     if args.algo not in ALGOS:
         raise ConfigError(f"algo must be one of {ALGOS}, got {args.algo!r}")
+    check_backend(args.backend, args.algo)
     _check_schedule(args)
     import airship_gym  # noqa: F401  (registers the ids)
 
@@ -242,6 +257,11 @@ def train(args: TrainArgs, after_eval=None) -> Path:
     if args.set:
         apply_set(cfg, args.set)
     env_kw, norm_kw, hp = zoo_settings(cfg)
+    if args.backend == "sbx":
+        # one XLA thread, as torch gets one below (set before JAX is first imported)
+        os.environ.setdefault("XLA_FLAGS", SBX_XLA_FLAGS)
+        algo_class(args.algo, "sbx")          # ConfigError here if sbx is not installed
+        hp["policy_kwargs"] = sbx_policy_kwargs(hp.get("policy_kwargs") or {})
     n = int(cfg.get("n_envs", 1))
     try:
         train_seeds = check_training_seeds(args.seed, n)
@@ -252,7 +272,8 @@ def train(args: TrainArgs, after_eval=None) -> Path:
     residual = residual_setting(cfg)
     if resume is None:
         run = Path(args.out) if args.out else (
-            ROOT / "runs" / args.env / f"{args.algo}_s{args.seed}_{time.strftime('%Y%m%d-%H%M%S')}")
+            ROOT / "runs" / args.env / f"{run_name(args)}_s{args.seed}_"
+                                         f"{time.strftime('%Y%m%d-%H%M%S')}")
         check_out(run, args.overwrite)
     else:
         run = resume
@@ -303,7 +324,7 @@ def train(args: TrainArgs, after_eval=None) -> Path:
             venv = VecNormalize(venv, **{"gamma": float(cfg.get("gamma", 0.99)), **norm_kw})
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
                                 gamma=float(cfg.get("gamma", 0.99)))
-    cls = algo_class(args.algo)
+    cls = algo_class(args.algo, args.backend)
     if last is not None:
         model = cls.load(io.BytesIO(read_verified(ck / f"model_{last}_steps.zip",
                                                   args.trust_files)),
@@ -381,6 +402,7 @@ def train(args: TrainArgs, after_eval=None) -> Path:
     meta["train_seconds"] = meta.get("train_seconds", 0.0) + time.perf_counter() - t0
     meta["timesteps"] = int(model.num_timesteps)
     meta["sb3"] = sb3.__version__
+    meta.update(_backend_versions(args.backend))
     (run / "meta.json").write_text(json.dumps(meta, indent=1))
     seal(run)
     return run
@@ -405,8 +427,26 @@ def _write_start(run: Path, args: TrainArgs, cfg: dict) -> None:
         "python": platform.python_version(), "sb3": sb3.__version__,
         "torch": torch.__version__, "machine": f"{platform.machine()}, "
                                               f"{os.cpu_count()} cores",
-        "cpu": _cpu_model(), "threads": {"torch": 1, "numba": _numba_threads()}},
-        indent=1))
+        "cpu": _cpu_model(), "threads": {"torch": 1, "numba": _numba_threads()},
+        "numerics": numerics_mode(),
+        **_backend_versions(args.backend)}, indent=1))
+
+
+def _backend_versions(backend: str) -> dict:
+    """The learner library of the run and, for sbx, the versions of sbx and JAX."""
+    if backend != "sbx":
+        return {"backend": backend}
+    import jax
+    import sbx
+
+    return {"backend": backend, "sbx": sbx.__version__, "jax": jax.__version__,
+            "xla_flags": os.environ.get("XLA_FLAGS", "")}
+
+
+def run_name(args: TrainArgs) -> str:
+    """The algorithm part of a run folder's name: ``<algo>``, ``<algo>_jax`` for sbx (the
+    results group run folders by it, so the two libraries make separate rows)."""
+    return args.algo if args.backend == "sb3" else f"{args.algo}_jax"
 
 
 def _Seal(run: Path, every: int):

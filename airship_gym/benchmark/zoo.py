@@ -250,9 +250,65 @@ RUN_KEYS = ("n_envs", "n_timesteps", "normalize", "policy", "env_kwargs", "lambd
 RESERVED = ("env", "seed", "device", "tensorboard_log", "verbose", "_init_setup_model")
 
 
-def algo_class(algo: str):
+# the learner libraries of ``train --backend``: Stable-Baselines3 (PyTorch) and sbx, SB3's
+# JAX port (https://github.com/araffin/sbx), which offers four of the algorithms
+BACKENDS = ("sb3", "sbx")
+SBX_ALGOS = ("ppo", "sac", "tqc", "crossq")
+# one XLA thread per run, as the SB3 learners get one torch thread (two runs share the two
+# cores); set before JAX is imported, unless the user set XLA_FLAGS
+SBX_XLA_FLAGS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+# torch activation classes of a config -> the flax.linen function of the same name (sbx's
+# networks take functions); any other class (an optimizer) has no sbx counterpart here
+_FLAX_ACTIVATIONS = {"ReLU": "relu", "ReLU6": "relu6", "LeakyReLU": "leaky_relu",
+                     "ELU": "elu", "SELU": "selu", "CELU": "celu", "GELU": "gelu",
+                     "SiLU": "silu", "Mish": "mish", "Tanh": "tanh", "Sigmoid": "sigmoid",
+                     "Softplus": "softplus", "Softsign": "soft_sign",
+                     "Hardtanh": "hard_tanh", "Hardswish": "hard_swish"}
+
+
+def check_backend(backend: str, algo: str) -> None:
+    """ConfigError unless ``backend`` is one of BACKENDS and offers ``algo``."""
+    if backend not in BACKENDS:
+        raise ConfigError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if backend == "sbx" and algo not in SBX_ALGOS:
+        raise ConfigError(f"sbx offers {', '.join(SBX_ALGOS)}; {algo} is trained with "
+                          "--backend sb3")
+
+
+def sbx_policy_kwargs(kwargs: dict) -> dict:
+    """A config's ``policy_kwargs`` for sbx: a torch activation class becomes the flax
+    function of the same name (``nn.ReLU`` -> ``flax.linen.relu``); ConfigError on another
+    class (sbx's optimizers are optax transformations, not torch classes)."""
+    import inspect
+
+    out = dict(kwargs)
+    for k, v in kwargs.items():
+        if not inspect.isclass(v):
+            continue
+        name = _FLAX_ACTIVATIONS.get(v.__name__) if v.__module__.startswith("torch.nn") \
+            else None
+        if name is None:
+            raise ConfigError(f"policy_kwargs {k}: {v.__module__}.{v.__name__} has no sbx "
+                              "counterpart (sbx takes activation functions only)")
+        import flax.linen
+
+        out[k] = getattr(flax.linen, name)
+    return out
+
+
+def algo_class(algo: str, backend: str = "sb3"):
     """The SB3 / sb3-contrib class of ``algo`` (PPO for ppo_res; ppo_lag is
-    airship_gym.agents.lagrangian's PPOLagrangian, PPO with a cost critic)."""
+    airship_gym.agents.lagrangian's PPOLagrangian, PPO with a cost critic), or with
+    ``backend="sbx"`` sbx's class of the same algorithm (ConfigError where sbx is not
+    installed or lacks it)."""
+    check_backend(backend, algo)
+    if backend == "sbx":
+        try:
+            import sbx
+        except ImportError as exc:
+            raise ConfigError(f"--backend sbx needs sbx-rl and JAX, not importable here "
+                              f"({exc}): pip install 'airship_gym[jax]'") from None
+        return {"ppo": sbx.PPO, "sac": sbx.SAC, "tqc": sbx.TQC, "crossq": sbx.CrossQ}[algo]
     import stable_baselines3 as sb3
 
     if algo == "ppo_lag":
