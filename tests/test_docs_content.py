@@ -96,3 +96,42 @@ def test_results_page_table_is_the_generated_one():
     text = (ROOT / "docs" / "results.md").read_text()
     between = text.split(BEGIN, 1)[1].split(END, 1)[0]
     assert between == "\n" + (ROOT / "docs" / "results" / "results.md").read_text()
+
+
+def test_speed_page_learner_table_is_the_measured_one():
+    """The SB3/sbx table of docs/speed.md rounds the numbers of the benchmark run it cites
+    (docs/benchmark/learners.json, written from ``benchmark.py --sections learners``)."""
+    import json
+
+    run = json.loads((ROOT / "docs" / "benchmark" / "learners.json").read_text())
+    text = (ROOT / "docs" / "speed.md").read_text()
+    rows = {line.split(" | ")[0].lstrip("| ").split()[0]: line.rstrip(" |").split(" | ")[1:]
+            for line in text.split("## The learners: SB3 and sbx", 1)[1].splitlines()
+            if line.startswith(("| PPO", "| SAC", "| TQC"))}
+    assert sorted(rows) == ["PPO", "SAC", "TQC"]
+    for algo, cells in rows.items():
+        a = algo.lower()
+        assert cells == [f"{run[f'learners_{a}_sb3_steps_per_s']:.0f}",
+                         f"{run[f'learners_{a}_sbx_steps_per_s']:.0f}",
+                         f"{run[f'learners_{a}_sbx_over_sb3']:.2f}"], algo
+
+
+def test_the_readme_results_are_the_published_ones():
+    """The README's results table is the one ``results --front README.md`` writes from
+    ``docs/results/results.json`` (every reference and learner per task, normalised, with
+    wrinkled episodes and episode cost), and that file's rows are the archived runs'."""
+    import json
+
+    from airship_gym.benchmark.results import FRONT_BEGIN, FRONT_END, front_table
+
+    text = (ROOT / "README.md").read_text()
+    block = text.split(FRONT_BEGIN, 1)[1].split(FRONT_END, 1)[0]
+    data = json.loads((ROOT / "docs" / "results" / "results.json").read_text())
+    assert block == "\n" + front_table(data)
+    for env_id in ("FlexAirshipGust-v3", "FlexAirshipGustSafe-v3"):
+        assert [c["policy"] for c in data[env_id]["classical"]] == [
+            "zero", "pid", "lqr", "lqr_flex", "mpc", "oracle"]
+        for row in data[env_id]["learned"]:
+            runs = sorted(p.name for p in (ROOT / "docs" / "results" / "runs" / env_id).glob(
+                f"{row['algo']}_s*"))
+            assert [e["run"] for e in row["per_seed"]] == runs

@@ -132,6 +132,9 @@ class ResultsArgs:
     readme: str = ""
     """also put results.md into this Markdown page between the results markers (the published
     page: docs/results.md)"""
+    front: str = ""
+    """also put the compact table (every reference and learner per task, normalised, with
+    wrinkled episodes and episode cost) into this page between the front markers (README.md)"""
     controllers: str = "zero,pid,lqr,lqr_flex"
     """reference controllers in the tables (comma-separated; zero, LQR and PID always)"""
     archive: str = ""
@@ -140,6 +143,9 @@ class ResultsArgs:
     """folder of a Ray Tune search's trials (sweep --search): writes search.md"""
     allow_dirty: bool = False
     """tabulate runs trained from a tree with uncommitted changes"""
+    draft: bool = False
+    """tabulate rows below the protocol's minimums (seeds per row, test episodes, validation
+    episodes per training evaluation), headed as a draft"""
 
 
 def results_main(argv=None) -> int:

@@ -15,8 +15,6 @@ import csv
 import json
 from pathlib import Path
 
-import numpy as np
-
 from airship_gym.benchmark.episodes import evaluate
 from airship_gym.benchmark.policies import load_policy
 from airship_gym.benchmark.runs import check_writable
@@ -35,7 +33,7 @@ TABLE_COLUMNS = (("mean_return", "return", "{:.1f}"), ("mean_rms_airspeed_error"
 
 def comparison_table(summaries: list[dict]) -> str:
     """A Markdown table, one row per policy (return as mean +- std over the episodes; the
-    heading error in degrees)."""
+    heading error in degrees, the unit of the episode metrics in ``info``)."""
     cols = [c for c in TABLE_COLUMNS if all(c[0] in s for s in summaries)]
     lines = ["| policy | " + " | ".join(h for _, h, _ in cols) + " |",
              "|---" * (len(cols) + 1) + "|"]
@@ -45,9 +43,7 @@ def comparison_table(summaries: list[dict]) -> str:
             v = s[k]
             if k == "mean_return":
                 cells.append(f"{v:.1f} ± {s['std_return']:.1f}")
-            elif k == "mean_rms_heading_error":
-                cells.append(fmt.format(np.degrees(v)))
-            else:
+            else:             # the heading error comes in degrees, as info gives it
                 cells.append(fmt.format(v))
         lines.append(f"| {s['policy']} | " + " | ".join(cells) + " |")
     return "\n".join(lines)

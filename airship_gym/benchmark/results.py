@@ -25,7 +25,10 @@ rigid and on the flexible model) on the same episodes, and writes to ``--out``:
   band over the seeds, per task and algorithm, with the classical controllers' suite means as
   horizontal lines.
 A run trained from a tree with uncommitted changes (``meta.json``: ``git_dirty``) is refused
-unless ``allow_dirty``: a published row comes from a commit anyone can check out.
+unless ``allow_dirty``: a published row comes from a commit anyone can check out. A row below
+the protocol's minimums (:mod:`airship_gym.benchmark.splits`: 10 seeds for the PPO class, 5
+for off-policy learners, 20 test episodes per seed, 5 validation episodes per training-time
+evaluation) is refused unless ``draft``, which tabulates it under a heading that names it.
 
 * ``runs/<env>/<algo>_s<seed>/`` (with ``--archive``): the raw per-seed numbers of every run
   (``meta.json``, ``config.json``, the suite evaluation, the evaluation log as JSON), from
@@ -49,6 +52,7 @@ numbers go to ``<archive>/../search/``. ``--runs ""`` skips the main tables.
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -56,14 +60,22 @@ import numpy as np
 from airship_gym.benchmark.episodes import evaluate
 from airship_gym.benchmark.report import TABLE_COLUMNS
 from airship_gym.benchmark.scores import normalised, table_score
-from airship_gym.benchmark.splits import SUITE_VERSION
+from airship_gym.benchmark.splits import (
+    MIN_TEST_EPISODES,
+    MIN_VALIDATION_EPISODES,
+    SUITE_VERSION,
+    min_seeds,
+)
 from airship_gym.benchmark.zoo import InputError, split_top_level
+from airship_gym.numerics import mode as numerics_mode
 
-__all__ = ["BEGIN", "END", "SEARCH_BEGIN", "SEARCH_END", "aggregate", "common_grid",
-           "find_runs", "first_above", "learning_curve", "make_results", "profile_figure",
+__all__ = ["BEGIN", "END", "FRONT_BEGIN", "FRONT_END", "SEARCH_BEGIN", "SEARCH_END",
+           "aggregate", "common_grid", "find_runs", "first_above", "front_table",
+           "learning_curve", "make_results", "profile_figure", "protocol_problems",
            "rliable_stats", "search_table", "suite_aggregate", "suite_table"]
 
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
+FRONT_BEGIN, FRONT_END = "<!-- front:begin -->", "<!-- front:end -->"   # the README's table
 SEARCH_BEGIN, SEARCH_END = "<!-- search:begin -->", "<!-- search:end -->"
 
 
@@ -96,9 +108,24 @@ def run_eval(run: Path, env_id: str, episodes: int) -> dict:
     cache = _cache(run, episodes)
     model = run / "model.zip"
     if cache.exists() and (not model.exists() or cache.stat().st_mtime >= model.stat().st_mtime):
-        return json.loads(cache.read_text())
+        try:
+            cached = json.loads(cache.read_text())
+            cached["mean_return"]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            if not model.exists():
+                raise ValueError(f"{cache}: unreadable ({exc}) and no model.zip beside it "
+                                 "to score again") from None
+            warnings.warn(f"{cache}: unreadable ({exc}); scoring the run again", stacklevel=2)
+        else:
+            # a score made in native numerics on an AVX-512 CPU is not the tables' bits
+            # (airship_gym.numerics): scored again where this process is portable
+            native = str(cached.get("numerics", "portable")).startswith("native")
+            if not (native and model.exists() and numerics_mode() == "portable"):
+                return cached
     s = _summary(str(model), env_id, episodes)
-    cache.write_text(json.dumps(s, indent=1))
+    tmp = cache.with_name(cache.name + ".tmp")
+    tmp.write_text(json.dumps(s, indent=1))
+    tmp.replace(cache)
     return s
 
 
@@ -223,17 +250,37 @@ BOOTSTRAP_REPS = 20000      # stratified-bootstrap resamples (rliable recommends
 CI = 0.95
 
 
+def _iqm_intervals(mats: dict[str, np.ndarray]) -> tuple[dict, dict]:
+    """rliable's IQM and stratified-bootstrap CI of each (runs, tasks) matrix, each from
+    numpy's global generator seeded 0 (and restored after): a row's interval is the same in
+    every run and depends on its own scores only, not on which other rows are tabulated.
+    rliable's ``StratifiedBootstrap`` draws its resamples with ``np.random.choice`` (rliable
+    1.2), not with the ``random_state`` it is given, so that argument alone repeats nothing."""
+    from rliable import library as rly
+    from rliable import metrics
+
+    point, ci = {}, {}
+    saved = np.random.get_state()
+    try:
+        for a, m in mats.items():
+            np.random.seed(0)
+            p, c = rly.get_interval_estimates(
+                {a: m}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=BOOTSTRAP_REPS,
+                confidence_interval_size=CI)
+            point[a], ci[a] = p[a], c[a]
+    finally:
+        np.random.set_state(saved)
+    return point, ci
+
+
 def rliable_stats(scores: dict[str, np.ndarray], pid: float) -> dict:
     """Per algorithm, from its (n_seeds,) normalised scores on one task: the IQM with its
     stratified-bootstrap 95 % CI, and the probability of improvement over PID (PID's suite
     score as its one run; P(X > Y) by the Mann-Whitney statistic, ties counted 1/2)."""
-    from rliable import library as rly
     from rliable import metrics
 
     mats = {a: np.asarray(v, float).reshape(-1, 1) for a, v in scores.items()}
-    point, ci = rly.get_interval_estimates(
-        mats, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=BOOTSTRAP_REPS,
-        confidence_interval_size=CI, random_state=np.random.RandomState(0))
+    point, ci = _iqm_intervals(mats)
     out = {}
     for a, m in mats.items():
         poi = metrics.probability_of_improvement(m, np.array([[pid]]))
@@ -250,7 +297,6 @@ def suite_aggregate(profiles: dict, reference: dict) -> dict:
     task, n the fewest any task has) and the probability of improvement over ``reference``
     (env -> the normalised score of one reference policy, e.g. the MPC). {} when no
     algorithm ran on every suite task present."""
-    from rliable import library as rly
     from rliable import metrics
 
     from airship_gym.benchmark.suite import SUITE
@@ -265,9 +311,7 @@ def suite_aggregate(profiles: dict, reference: dict) -> dict:
         mats[a] = np.stack([np.asarray(profiles[e][a][:n], float) for e in tasks], axis=1)
     if not mats:
         return {}
-    point, ci = rly.get_interval_estimates(
-        mats, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=BOOTSTRAP_REPS,
-        confidence_interval_size=CI, random_state=np.random.RandomState(0))
+    point, ci = _iqm_intervals(mats)
     ref = np.array([[reference[e] for e in tasks]])
     return {a: {"iqm": float(point[a][0]), "ci_low": float(ci[a][0, 0]),
                 "ci_high": float(ci[a][1, 0]),
@@ -286,6 +330,49 @@ def suite_table(agg: dict, reference: str) -> str:
         lines.append(f"| {a.upper()} | {st['iqm']:.2f} [{st['ci_low']:.2f}, "
                      f"{st['ci_high']:.2f}] | {st['p_improve_over_reference']:.2f} | "
                      f"{len(st['tasks'])} x {st['n_seeds']} |")
+    return "\n".join(lines) + "\n"
+
+
+LEARNER_NAMES = {"ppo": "PPO", "ppo_res": "PPO as a residual on the LQR",
+                 "ppo_lag": "PPO-Lagrangian", "sac": "SAC", "tqc": "TQC", "crossq": "CrossQ"}
+REFERENCE_NAMES = {"zero": "zero-action", "pid": "PID", "lqr": "LQR (rigid design)",
+                   "lqr_flex": "LQG (flexible design)", "mpc": "MPC (load-constrained)",
+                   "oracle": "oracle (upper reference)"}
+
+
+def front_table(data: dict) -> str:
+    """The front page's table from ``results.json`` (``data``): per task, every reference and
+    every learner on the normalised scale (a learner: IQM [95 % CI] over its seeds), the
+    wrinkled episodes and the mean episode cost (a constrained task: how many seeds or
+    references are within the budget); the suite aggregate last."""
+    lines = ["| task | policy | normalised | wrinkled episodes | episode cost |",
+             "|---|---|---|---|---|"]
+    for env_id, d in data.items():
+        if env_id in ("suite", "draft"):
+            continue
+        budget = d["classical"][0].get("cost_budget")
+        for row in d["learned"]:
+            st = d["rliable"][row["algo"]]
+            name = (f"{LEARNER_NAMES.get(row['algo'], row['algo'].upper())} ({row['seeds']} "
+                    f"seeds x {row['timesteps']:,} steps)")
+            costs = [e["mean_episode_cost"] for e in row["per_seed"]]
+            cost = f"{np.mean(costs):.3f}" + (
+                f" ({sum(c <= budget for c in costs)} of {len(costs)} seeds within "
+                f"{budget:g})" if budget is not None else "")
+            lines.append(f"| `{env_id}` | {name} | {st['iqm']:.2f} [{st['ci_low']:.2f}, "
+                         f"{st['ci_high']:.2f}] | {row['structural_failures']} of "
+                         f"{row['episodes'] * row['seeds']} | {cost} |")
+        for c in d["classical"]:
+            name = REFERENCE_NAMES.get(c["policy"], c["policy"])
+            cost = f"{c['mean_episode_cost']:.3f}" + (
+                (" (within)" if c["mean_episode_cost"] <= budget else " (over)")
+                if budget is not None else "")
+            lines.append(f"| `{env_id}` | {name} | {c['normalised_score']:.2f} | "
+                         f"{c['structural_failures']} of {c['episodes']} | {cost} |")
+    for algo, st in data.get("suite", {}).items():
+        lines.append(f"| the suite | {LEARNER_NAMES.get(algo, algo.upper())} over "
+                     f"{len(st['tasks'])} tasks x {st['n_seeds']} seeds | {st['iqm']:.2f} "
+                     f"[{st['ci_low']:.2f}, {st['ci_high']:.2f}] | | |")
     return "\n".join(lines) + "\n"
 
 
@@ -322,7 +409,12 @@ def profile_figure(profiles: dict):
         hi = max(1.5, max(float(m.max()) for m in mats.values()) + 0.1)
         lo = min(0.0, min(float(m.min()) for m in mats.values()) - 0.1)
         tau = np.linspace(lo, hi, 121)
-        prof, prof_ci = rly.create_performance_profile(mats, tau, reps=2000)
+        saved = np.random.get_state()      # its bands' bootstrap draws from np.random
+        np.random.seed(0)
+        try:
+            prof, prof_ci = rly.create_performance_profile(mats, tau, reps=2000)
+        finally:
+            np.random.set_state(saved)
         plot_utils.plot_performance_profiles(
             prof, tau, performance_profile_cis=prof_ci, ax=ax,
             colors=dict(zip(mats, [f"C{i}" for i in range(len(mats))], strict=True)),
@@ -497,11 +589,39 @@ def _refuse_dirty(envs: dict) -> None:
                          "comes from a commit; pass --allow_dirty to tabulate them anyway")
 
 
+def protocol_problems(envs: dict, episodes: int) -> list[str]:
+    """What keeps the rows of ``envs`` ({env: {algo: [run, ...]}}) scored on ``episodes`` test
+    episodes from being published (the protocol's minimums, module docstring); [] when
+    nothing does."""
+    out = []
+    if episodes < MIN_TEST_EPISODES:
+        out.append(f"{episodes} test episodes per seed (the protocol asks "
+                   f"{MIN_TEST_EPISODES})")
+    for env_id, algos in sorted(envs.items()):
+        for algo, runs in sorted(algos.items()):
+            need = min_seeds(algo)
+            if len(runs) < need:
+                out.append(f"{env_id} {algo}: {len(runs)} seed{'s' if len(runs) != 1 else ''} "
+                           f"(the protocol asks {need})")
+            few = [r.name for r in runs if _eval_episodes(r) < MIN_VALIDATION_EPISODES]
+            if few:
+                out.append(f"{env_id} {algo}: fewer than {MIN_VALIDATION_EPISODES} validation "
+                           f"episodes per training evaluation in {', '.join(few)}")
+    return out
+
+
 def make_results(args) -> str:
     """The tables, figures and archive of the module docstring from ``args`` (the options
     of the results command)."""
     out = Path(args.out)
     done = ""
+    pages = [(args.readme, SEARCH_BEGIN, SEARCH_END)] if args.search else []
+    if args.runs:
+        pages += [(args.readme, BEGIN, END), (args.front, FRONT_BEGIN, FRONT_END)]
+    for page, begin, end in pages:          # before any work: a page it cannot fill
+        if page and (not Path(page).is_file() or begin not in Path(page).read_text()
+                     or end not in Path(page).read_text()):
+            raise InputError(f"{page} is not a page with the {begin} ... {end} markers")
     if args.search:
         search = Path(args.search)
         done = search_table(search, args.episodes, args.archive)
@@ -517,6 +637,10 @@ def make_results(args) -> str:
         raise InputError(f"no finished runs (model.zip or a suite evaluation) under {root}")
     if not args.allow_dirty:
         _refuse_dirty(envs)
+    under = protocol_problems(envs, args.episodes)
+    if under and not args.draft:
+        raise InputError("rows below the protocol's minimums: " + "; ".join(under)
+                         + "; pass --draft to tabulate them as a draft")
     ctrls = [c.strip() for c in args.controllers.split(",") if c.strip()]
     for needed in ("zero", "lqr", "pid"):
         if needed not in ctrls:
@@ -561,10 +685,16 @@ def make_results(args) -> str:
             "scores above PID (Mann-Whitney). Figures: `docs/results/performance_profiles.png`, "
             "`docs/results/learning_curves.png`; raw per-seed numbers: "
             "`docs/results/runs/`.\n\n" + "\n".join(parts))
+    if under:
+        text = ("**Draft, not for publication: below the protocol's minimums: "
+                + "; ".join(under) + ".**\n\n" + text)
+        data["draft"] = under
     (out / "results.md").write_text(text)
     (out / "results.json").write_text(json.dumps(data, indent=1))
     plot_curves({e: envs[e] for e in data if e in envs}, classical, out / "learning_curves.png")
     plot_profiles(profiles, out / "performance_profiles.png")
     if args.readme:
         _into_readme(Path(args.readme), text, BEGIN, END)
+    if args.front:
+        _into_readme(Path(args.front), front_table(data), FRONT_BEGIN, FRONT_END)
     return done + text

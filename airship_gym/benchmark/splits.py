@@ -14,8 +14,8 @@ wind from ``s`` alone, so episode ``i`` of a split meets every policy with the s
 
 from __future__ import annotations
 
-__all__ = ["SPLITS", "SPLIT_SIZE", "SUITE_VERSION", "check_training_seeds", "seeds",
-           "split_of"]
+__all__ = ["MIN_SEEDS", "MIN_TEST_EPISODES", "MIN_VALIDATION_EPISODES", "SPLITS", "SPLIT_SIZE",
+           "SUITE_VERSION", "check_training_seeds", "min_seeds", "seeds", "split_of"]
 
 # bumped when a split's seeds change (the episode caches carry it in their names)
 SUITE_VERSION = 1
@@ -24,6 +24,21 @@ SPLIT_SIZE = 100                     # episodes in the validation and the test s
 SPLITS = {"train": range(0, 10_000),
           "test": range(10_000, 10_000 + SPLIT_SIZE),
           "validation": range(20_000, 20_000 + SPLIT_SIZE)}
+
+
+# The published rows' minimums: training seeds per row (off-policy learners, with their longer
+# runs, and the PPO class: PPO, its residual and Lagrangian forms), test episodes per seed,
+# validation episodes per training-time evaluation.
+MIN_SEEDS = {"off_policy": 5, "on_policy": 10}
+MIN_TEST_EPISODES = 20
+MIN_VALIDATION_EPISODES = 5
+
+
+def min_seeds(algo: str) -> int:
+    """The training seeds a published row of ``algo`` needs (``MIN_SEEDS``); an sbx run's
+    name (``tqc_jax``) counts as its algorithm's."""
+    base = algo.removesuffix("_jax")
+    return MIN_SEEDS["off_policy" if base in ("sac", "tqc", "crossq") else "on_policy"]
 
 
 def seeds(split: str, episodes: int | None = None) -> tuple[int, ...]:

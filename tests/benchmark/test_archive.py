@@ -4,12 +4,16 @@ final weights and statistics, comes from a clean commit, and re-scores to its nu
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from airship_gym.benchmark.splits import SUITE_VERSION
 from airship_gym.benchmark.suite import SUITE
+from airship_gym.numerics import NUMERICS_VARIABLE
 
 ROOT = Path(__file__).resolve().parents[2]
 ARCHIVE = ROOT / "docs" / "results" / "runs"
@@ -37,14 +41,34 @@ def test_every_archived_suite_run_can_be_rescored_and_comes_from_a_clean_commit(
         assert not list(run.glob("*.pkl")), f"{run}: a pickle in the archive"
 
 
+def test_every_published_row_meets_the_protocol_minimums():
+    """Seeds per row (10 for the PPO class, 5 off-policy), 20 test episodes per seed, 5
+    validation episodes per training evaluation: the archive, as ``results`` reads it."""
+    from airship_gym.benchmark.results import find_runs, protocol_problems
+
+    envs = find_runs(ARCHIVE, EPISODES)
+    assert set(SUITE) <= set(envs)
+    assert protocol_problems(envs, EPISODES) == []
+    assert protocol_problems({"FlexAirshipGust-v3": {"tqc": envs["FlexAirshipGust-v3"]["sac"][:4]}},
+                             EPISODES) == ["FlexAirshipGust-v3 tqc: 4 seeds (the protocol asks 5)"]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("run", _suite_runs(), ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_evaluate_rescores_an_archived_row_to_its_published_number(run):
-    from airship_gym.benchmark import evaluate
-
+    """The documented command, as a user runs it (a program: portable numerics,
+    airship_gym.numerics), gives the published number on any x86-64 CPU, AVX-512 or not."""
     published = json.loads(_cache(run).read_text())
-    again = evaluate(str(run / "model.zip"), run.parent.name, "test", EPISODES).summary()
-    assert again["mean_return"] == pytest.approx(published["mean_return"], rel=1e-9)
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("NPY_DISABLE_CPU_FEATURES", "ATEN_CPU_CAPABILITY", NUMERICS_VARIABLE)}
+    r = subprocess.run([sys.executable, "-m", "airship_gym.benchmark", "evaluate", "--policy",
+                        str(run / "model.zip"), "--env", run.parent.name, "--split", "test",
+                        "--episodes", str(EPISODES), "--json"],
+                       capture_output=True, text=True, env=env, cwd=ROOT, timeout=900)
+    assert r.returncode == 0, r.stderr
+    again = json.loads(r.stdout.strip().splitlines()[-1])
+    assert again["numerics"] == "portable"
+    assert again["mean_return"] == published["mean_return"]          # bit for bit
     assert again["structural_failures"] == published["structural_failures"]
 
 

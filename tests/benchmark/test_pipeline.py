@@ -30,8 +30,9 @@ def _in(script, *args):
 
 
 def _results(*args):
-    """The results command on runs trained here (from this working tree, clean or not)."""
-    return _in("results", "--allow_dirty", *args)
+    """The results command on runs trained here (from this working tree, clean or not; fewer
+    seeds and episodes than a published row)."""
+    return _in("results", "--allow_dirty", "--draft", *args)
 
 
 @pytest.fixture(scope="module")
@@ -73,9 +74,17 @@ def test_results_table_from_run_folders(demo_dir, tmp_path):
         shutil.copytree(out / "ppo", runs / f"ppo_s{seed}")
     readme = tmp_path / "README.md"
     readme.write_text("intro\n<!-- results:begin -->\nold\n<!-- results:end -->\nrest\n")
+    front = tmp_path / "FRONT.md"
+    front.write_text("top\n<!-- front:begin -->\nold\n<!-- front:end -->\nend\n")
     _results("--runs", tmp_path / "runs", "--episodes", 1, "--out",
-         tmp_path / "res", "--controllers", "zero", "--readme", readme)
+         tmp_path / "res", "--controllers", "zero", "--readme", readme, "--front", front)
     md = (tmp_path / "res" / "results.md").read_text()
+    from airship_gym.benchmark.results import front_table
+
+    table = front_table(json.loads((tmp_path / "res" / "results.json").read_text()))
+    assert front.read_text() == f"top\n<!-- front:begin -->\n{table}<!-- front:end -->\nend\n"
+    assert "| `FlexAirshipPitch-v2` | PPO (2 seeds x " in table
+    assert "| zero-action | 0.00 |" in table
     assert "PPO (2 seeds)" in md and "| zero | 0.00 |" in md and "| lqr | 1.00 |" in md
     assert "training steps per seed" in md and "IQM [95 % CI]" in md
     # identical seeds: the over-seed std is 0, the IQM's CI a point
@@ -110,6 +119,17 @@ def test_results_table_from_run_folders(demo_dir, tmp_path):
         text.endswith("rest\n")
     # the suite evaluation is cached in the run folder
     assert list((runs / "ppo_s0").glob("suite_eval_v*_1.json"))
+
+
+def test_results_refuses_a_page_without_its_markers_before_any_work(tmp_path, capsys):
+    from airship_gym.benchmark.commands import results_main
+
+    page = tmp_path / "FRONT.md"
+    page.write_text("no markers here\n")
+    assert results_main(["--runs", str(tmp_path / "none"), "--front", str(page)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"results: error: {page} is not a page with the <!-- front:begin -->")
+    assert page.read_text() == "no markers here\n"
 
 
 def test_learning_curves_on_different_evaluation_grids_are_aligned_by_step():
@@ -186,6 +206,18 @@ def test_evaluate_compares_several_policies(tmp_path):
     assert sum(line.startswith("| ") for line in lines) == 3      # header and 2 rows
 
 
+def test_the_comparison_table_prints_the_heading_error_in_the_degrees_info_gives():
+    from airship_gym.benchmark.report import compare, comparison_table
+
+    res = compare(["lqr"], "FlexAirshipHeading-v2", 1, split="validation")
+    table = comparison_table(res)
+    header, _, row = table.splitlines()
+    cell = row.split(" | ")[header.split(" | ").index("RMS e_psi [deg]")]
+    deg = res[0]["mean_rms_heading_error"]
+    assert cell == f"{deg:.2f}"
+    assert 0.5 < deg < 90.0      # a heading change of tens of degrees, tracked by the LQR
+
+
 def test_search_table_from_trial_folders(demo_dir, tmp_path):
     """results --search: a Ray Tune search's trial folders, their sampled values and
     scores, best first, into search.md and the README's search markers; archived."""
@@ -250,8 +282,36 @@ def test_results_refuse_a_run_from_a_dirty_tree_unless_told(demo_dir, tmp_path):
     (runs / "ppo_s1" / "meta.json").write_text(
         (runs / "ppo_s0" / "meta.json").read_text())
     _in("results", "--runs", tmp_path / "runs", "--episodes", 1, "--out", tmp_path / "res",
-        "--controllers", "zero")
+        "--controllers", "zero", "--draft")
     assert "PPO (2 seeds)" in (tmp_path / "res" / "results.md").read_text()
+
+
+def test_results_refuse_rows_below_the_protocol_unless_a_draft(demo_dir, tmp_path):
+    """Two PPO seeds on one test episode, one of them with 3 validation episodes per
+    training evaluation, is no published row: refused naming each shortfall before any
+    evaluation; --draft tabulates it under a heading that says so, and results.json lists
+    the same."""
+    out, _ = demo_dir
+    runs = tmp_path / "runs" / "FlexAirshipPitch-v2"
+    for seed in (0, 1):
+        shutil.copytree(out / "ppo", runs / f"ppo_s{seed}")
+    cfg = json.loads((runs / "ppo_s1" / "config.json").read_text())
+    assert cfg["args"]["eval_episodes"] >= 5
+    cfg["args"]["eval_episodes"] = 3
+    (runs / "ppo_s1" / "config.json").write_text(json.dumps(cfg))
+    args = ("--runs", tmp_path / "runs", "--episodes", 1, "--controllers", "zero",
+            "--allow_dirty")
+    _, err = run_script("results", *args, "--out", tmp_path / "res", expect=2)
+    assert "1 test episodes per seed (the protocol asks 20)" in err
+    assert "FlexAirshipPitch-v2 ppo: 2 seeds (the protocol asks 10)" in err
+    assert "fewer than 5 validation episodes per training evaluation in ppo_s1;" in err
+    assert "--draft" in err and not (tmp_path / "res").exists()
+    _in("results", *args, "--out", tmp_path / "res", "--draft")
+    text = (tmp_path / "res" / "results.md").read_text()
+    assert text.startswith("**Draft, not for publication: below the protocol's minimums: "
+                           "1 test episodes per seed")
+    draft = json.loads((tmp_path / "res" / "results.json").read_text())["draft"]
+    assert len(draft) == 3 and "2 seeds (the protocol asks 10)" in draft[1]
 
 
 def test_the_evaluation_runs_from_the_package_as_the_script_does(capsys):

@@ -147,3 +147,18 @@ def test_suite_aggregate_is_the_iqm_over_tasks_and_seeds_with_the_probability_ov
     assert agg["ppo"]["tasks"] == ["FlexAirshipGust-v3"] and agg["ppo"]["n_seeds"] == 4
     assert "| PPO | 1.15 [" in suite_table(agg, "mpc")
     assert suite_aggregate({"FlexAirshipGust-v2": {"ppo": [1.0]}}, {}) == {}
+
+
+def test_a_rows_interval_depends_on_its_own_scores_only():
+    """Adding seeds to one learner leaves every other row's bootstrap interval as it was."""
+    pytest.importorskip("rliable")
+    from airship_gym.benchmark.results import rliable_stats, suite_aggregate
+
+    lag = [0.76, 0.70, 0.61, 0.53, 1.12, 0.98, 0.60, 0.86, 0.75, 0.68]
+    alone = rliable_stats({"ppo_lag": lag}, 1.03)["ppo_lag"]
+    for ppo in ([1.1, 0.9, 1.2], [1.1, 0.9, 1.2, 1.0, 0.7]):
+        assert rliable_stats({"ppo": ppo, "ppo_lag": lag}, 1.03)["ppo_lag"] == alone
+    task = {"FlexAirshipGust-v3": {"ppo": [1.0, 1.1, 1.2], "sac": [0.5, 0.6, 0.4]}}
+    sac = suite_aggregate({"FlexAirshipGust-v3": {"sac": [0.5, 0.6, 0.4]}},
+                          {"FlexAirshipGust-v3": 1.0})["sac"]
+    assert suite_aggregate(task, {"FlexAirshipGust-v3": 1.0})["sac"] == sac
