@@ -74,11 +74,10 @@ REWARD_THRESHOLDS = {"FlexAirship-v2": 508.6, "FlexAirshipHeading-v2": 547.7,
                      "FlexAirshipGust-v3": 496.4, "FlexAirshipGustSafe-v3": 495.7}
 
 # The registered time limit is the environments' default episode (EPISODE_STEPS steps, 60 s
-# at 10 Hz): gymnasium.make wraps it as a TimeLimit (or make's own max_episode_steps), which
-# the environment takes on at reset so that its last step carries the episode metrics
-# (envs/flex_airship.py); make_vec passes it to the vector env as its max_episode_steps. The
-# episode ends at the first of that limit and episode_seconds (envs/config.py: one rule for
-# both).
+# at 10 Hz, the default episode_seconds): gymnasium.make wraps it as a TimeLimit (or make's
+# own max_episode_steps) around the single env, which ends its episode at the same step by
+# itself so that its last step carries the episode metrics (envs/flex_airship.py); make_vec
+# passes it to the vector env as its max_episode_steps (envs/config.py, "Episode length").
 for _id, (_cls, _task, _kw) in _TASK_IDS.items():
     if _id not in registry:
         register(id=_id, entry_point=f"airship_gym.envs.flex_airship:{_cls}",

@@ -63,7 +63,7 @@ def render() -> str:
                   + (_mpc_level(env_id) if env_id in SUITE_ENV_IDS else
                      "(LQR's mean return on the first 20 suite episodes)"),
                   "- episode length 600 control steps (60 s at 10 Hz) unless `episode_seconds` "
-                  "or `max_episode_steps` say otherwise", "",
+                  "says otherwise (and, beyond 600 steps, `max_episode_steps` too)", "",
                   "```text", doc.strip(), "```", ""]
     return "\n".join(parts)
 

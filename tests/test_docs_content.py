@@ -135,3 +135,16 @@ def test_the_readme_results_are_the_published_ones():
             runs = sorted(p.name for p in (ROOT / "docs" / "results" / "runs" / env_id).glob(
                 f"{row['algo']}_s*"))
             assert [e["run"] for e in row["per_seed"]] == runs
+
+
+def test_the_readme_counts_the_finite_observation_bounds():
+    import gymnasium as gym
+    import numpy as np
+
+    import airship_gym  # noqa: F401  (registers the ids)
+
+    text = " ".join((ROOT / "README.md").read_text().split())
+    for env_id in ("FlexAirship-v2", "FlexAirshipGust-v3", "FlexAirshipGustSafe-v3"):
+        space = gym.make(env_id).observation_space
+        finite = int(np.isfinite(space.high).sum())
+        assert f"{space.shape[0]} observations ({finite} with finite bounds:" in text, env_id

@@ -8,10 +8,13 @@ number, ``2.5`` is not a mode count, ``"false"`` is not a boolean.
 
 ### Episode length
 The episode ends at the first of two limits: ``episode_seconds`` (x ``control_rate``; 60 s
-unless set) and ``max_episode_steps`` (the ``TimeLimit`` of ``gymnasium.make``, the
-registered 600 steps unless ``make`` is given another; the vector env's kwarg, which
-``make_vec`` fills the same way). An ``episode_seconds`` longer than that limit warns, naming
-both and the ``max_episode_steps`` to pass.
+unless set) and the ``max_episode_steps`` kwarg (the vector env's, which ``make_vec`` fills
+with the registered 600 steps or its own; a directly constructed env's). ``gymnasium.make``
+keeps its own ``max_episode_steps`` for the ``TimeLimit`` it wraps around the single env,
+which the environment cannot see: there the environment's length is ``episode_seconds``
+alone, and a shorter ``TimeLimit`` truncates without the episode metrics (the env warns at a
+reset, naming the ``episode_seconds`` to set). An ``episode_seconds`` longer than the limit
+warns, naming both and the ``max_episode_steps`` to pass.
 
 Bounds are tagged: [bound] a limit of the code or of memory, [E] an engineering range.
 """

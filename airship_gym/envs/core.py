@@ -39,7 +39,6 @@ from airship_gym.envs.config import (
     MAX_HISTORY_BYTES,
     EnvConfig,
     _real,
-    episode_steps,
 )
 from airship_gym.envs.core_state import RowDims, allocate, row_arrays
 from airship_gym.envs.episode_wind import episode_wind
@@ -405,18 +404,6 @@ class AirshipCore:
     def params(self) -> kernels.EnvParams:
         """The kernels' fixed inputs (read only: the core rebuilds them when it changes)."""
         return self._P
-
-    def set_max_steps(self, n: int) -> None:
-        """Change the episode length to ``n`` control steps (validated as
-        ``max_episode_steps``). Every row must be reset before its next step."""
-        n = episode_steps(None, 1.0 / self.T, n)
-        if n == self.max_steps:
-            return
-        self.max_steps = _checked_history(self.num, n)
-        self._S = self._S._replace(err_hist=np.zeros((self.num, self._history_start() + 1, 3)))
-        self._records()
-        self._started[:] = False
-        self._all_started = False
 
     def _history_start(self) -> int:
         """The steps the error history holds at first: the episode's, up to HISTORY_START

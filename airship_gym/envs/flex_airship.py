@@ -11,14 +11,12 @@ from __future__ import annotations
 import copy
 import functools
 import math
-import sys
+import warnings
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.wrappers import TimeLimit
 
-from airship_gym.envs.config import episode_steps
 from airship_gym.envs.core import (
     ENVELOPE,
     START_ALTITUDE,
@@ -211,9 +209,11 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
            f"{math.degrees(ENVELOPE['pitch']):g} deg, airspeed outside "
            f"{ENVELOPE['airspeed'][0]:g}-{ENVELOPE['airspeed'][1]:g} m/s,\n    altitude more than "
            f"{ENVELOPE['altitude_band']:g} m from the start: ``'envelope'``), or a numerical "
-           "divergence (``'diverged'``).\n    ``truncated``: the time limit only (600 steps = "
-           "60 s by default: the registered\n    ``max_episode_steps``; the episode ends at the "
-           "first of ``episode_seconds`` and\n    ``gymnasium.make``'s ``max_episode_steps``).\n"
+           "divergence (``'diverged'``).\n    ``truncated``: the time limit only, the "
+           "environment's own (``episode_seconds``, 60 s =\n    600 steps by default, the "
+           "registered ``max_episode_steps``; a longer episode also needs\n    "
+           "``gymnasium.make``'s ``max_episode_steps``, whose ``TimeLimit`` the environment "
+           "cannot see).\n"
            "    The last step's ``info`` holds\n    the episode metrics (RMS "
            "errors, rise and settling times, overshoot, peak load ratio, summed\n"
            f"    cost; {METRIC_NOT_DEFINED:g} where a metric is not defined).\n"]
@@ -232,7 +232,7 @@ def _docstring(cls_name: str, env_id: str, task_name: str, summary: str) -> str:
             "    | variant | \"flexible\" | \"flexible\", \"rigid\" or \"quasi_static\" |",
             "    | ship | \"skyship500\" | airship file (shipped name or path) |",
             "    | control_rate | 10.0 | Hz |", "    | dt | 0.01 | RK4 step [s] |",
-            "    | episode_seconds | 60.0 | time limit [s] (or make's max_episode_steps) |",
+            "    | episode_seconds | 60.0 | episode length [s] (the time limit) |",
             "    | reward_weights | None | overrides of tracking, effort, rate, load, failure |",
             f"    | reward_version | {REWARD_VERSION} | 2 (this version) or 1 (the -v1 and -v0 "
             "ids' reward) |",
@@ -321,12 +321,12 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
         self._renderer = None
         self._rows = np.array([0])
         self._spec = None
+        self._last_cut, self._warned_cut = 0, False
 
     @property
     def spec(self):
         """The spec ``gymnasium.make`` set; its ``max_episode_steps`` is the environment's own
-        episode length (a ``TimeLimit`` around it reports its own, which the environment takes
-        on at ``reset``)."""
+        episode length (a ``TimeLimit`` around it reports its own)."""
         return self._spec
 
     @spec.setter
@@ -336,17 +336,40 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
             value.max_episode_steps = self.core.max_steps
         self._spec = value
 
-    def _follow_time_limit(self) -> None:
-        """Take on the ``max_episode_steps`` of a ``TimeLimit`` around the environment (the
-        shortest, if several), so that the environment's last step is the one it truncates;
-        the episode ends at the first of that limit and ``episode_seconds``."""
-        limits = _time_limits_around(self)
-        if limits:
-            cfg = self.core.config
-            self.core.set_max_steps(episode_steps(cfg.episode_seconds, cfg.control_rate,
-                                                  min(limits)))
-            if self._spec is not None:
-                self._spec.max_episode_steps = self.core.max_steps
+    def _check_cut(self) -> None:
+        """Warn, once, where episodes seem to be cut short by a time limit around the
+        environment (``gymnasium.make``'s ``max_episode_steps`` or a user's ``TimeLimit``).
+
+        The environment ends its episodes at its own length (``episode_seconds``; the
+        registered 600 steps unless set), and only its own last step carries the episode
+        metrics; a ``TimeLimit`` it cannot see (Gymnasium hands an environment no
+        ``max_episode_steps``) that ends the episode first leaves the last ``info`` without
+        them, and a failure charges the steps to the environment's own end. An episode reset
+        before it ended, after as many steps as the registered limit, or after the same
+        number of steps as the episode before, is taken for such a limit."""
+        k, core = int(self.core.k[0]), self.core
+        cut = k if (not core.status[0] and k < core.max_steps) else 0
+        prev, self._last_cut = self._last_cut, cut
+        if self._warned_cut or cut < 2:
+            return
+        registered = _registered_limit(self._spec)
+        if cut != prev and cut != registered:
+            return
+        self._warned_cut = True
+        name = self._spec.id if self._spec is not None else type(self).__name__
+        rate = core.config.control_rate
+        if cut == registered:           # gymnasium.make's TimeLimit at the registered length
+            fix = (f"gymnasium.make's TimeLimit ends the episode at the registered {cut} "
+                   f"steps, before the environment's own end: pass "
+                   f"max_episode_steps={core.max_steps} to gymnasium.make as well")
+        else:
+            fix = (f"if a time limit ended it (gymnasium.make's max_episode_steps, a "
+                   f"TimeLimit), set the episode's length on the environment instead: "
+                   f"episode_seconds={cut / rate:g}")
+        warnings.warn(f"{name}: the episode was reset after {cut} of its {core.max_steps} "
+                      f"steps without ending; {fix} (only the environment's own last step "
+                      "carries the episode metrics and charges a failure to the episode's "
+                      "end)", UserWarning, stacklevel=3)
 
     @property
     def cost_budget(self) -> float | None:
@@ -364,7 +387,7 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
         return self.core.episode_metrics(0)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        self._follow_time_limit()
+        self._check_cut()
         super().reset(seed=seed)
         self.core.reset_rows(self._rows, [self.np_random], options)
         if self.render_mode == "human":
@@ -407,27 +430,11 @@ class FlexAirshipEnv(NamedSpaces, gym.Env):
             self._renderer = None
 
 
-def _time_limits_around(env: gym.Env) -> list[int]:
-    """``max_episode_steps`` of every ``TimeLimit`` wrapped around ``env`` on the current call
-    path (the ``reset`` in progress).
-
-    Gymnasium gives an environment no way to learn the ``max_episode_steps`` that
-    ``gymnasium.make`` (or a user's own ``TimeLimit``) truncates at (its maintainers declined
-    to pass it on, https://github.com/Farama-Foundation/Gymnasium/issues/615), yet the
-    environment must end the episode on that step to put the episode metrics in its ``info``.
-    A wrapper's ``reset`` calls the wrapped ``reset`` from its own frame, so the ``TimeLimit``
-    instances around this environment are the ``self`` of the calling frames; their public
-    ``spec`` says the limit."""
-    out = []
-    f = sys._getframe(2)
-    while f is not None:
-        w = f.f_locals.get("self")
-        if isinstance(w, TimeLimit) and w.unwrapped is env:
-            spec = w.spec
-            out.append(int(spec.max_episode_steps if spec is not None
-                           else w._max_episode_steps))
-        f = f.f_back
-    return out
+def _registered_limit(spec) -> int | None:
+    """The registered ``max_episode_steps`` of the id ``spec`` names (None: none or no id)."""
+    if spec is None or spec.id not in gym.registry:
+        return None
+    return gym.registry[spec.id].max_episode_steps
 
 
 class FlexAirshipPitchEnv(FlexAirshipEnv):

@@ -181,7 +181,7 @@ def test_domain_randomisation_scalings_are_exact(sky_flex):
     r2 = randomised_constants(c, 1.0, 1.02, 0.95)
     assert r2.m == pytest.approx(1.02 * c.m) and r2.rho == pytest.approx(0.95 * c.rho)
     np.testing.assert_allclose(r2.M_rr, 0.95 * c.M_rr)
-    env = gym.make("FlexAirship-v0", domain_randomisation=True)
+    env = gym.make("FlexAirship-v0", domain_randomisation=True, episode_seconds=2.0)
     seen = []
     for s in range(4):
         env.reset(seed=s)

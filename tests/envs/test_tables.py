@@ -146,8 +146,6 @@ def test_kernel_records_share_the_core_arrays():
     P, S = core._P, core._S
     assert S.X is core.X and S.obs is core.obs and S.err_hist is core.err_hist
     assert P.lag is core.lag and P.limits is core.limits and P.max_steps == core.max_steps
-    core.set_max_steps(core.max_steps + 10)
-    assert core._S.err_hist is core.err_hist and core._P.max_steps == core.max_steps
 
 
 def test_names_are_public_on_the_envs():

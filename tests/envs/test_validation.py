@@ -5,6 +5,7 @@ over kwargs and actions)."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -34,15 +35,14 @@ def _run(env, limit=5000):
 # ------------------------------------------------------------------ episode length
 @pytest.mark.parametrize("kwargs, steps, limit", [
     ({}, 600, 600),
-    ({"max_episode_steps": 1000}, 1000, 1000),       # make's TimeLimit, taken on at reset
-    ({"max_episode_steps": 40}, 40, 40),
     ({"episode_seconds": 2.0}, 20, 600),             # ends before the registered limit
     ({"episode_seconds": 100.0, "max_episode_steps": 1000}, 1000, 1000),
-    ({"episode_seconds": 30.0, "max_episode_steps": 1000}, 300, 1000),   # the first limit
+    ({"episode_seconds": 30.0, "max_episode_steps": 1000}, 300, 1000),
 ])
-def test_single_env_episode_ends_at_the_first_limit(kwargs, steps, limit):
-    """The environment ends the episode (with its metrics) at the first of its limits;
-    ``spec.max_episode_steps`` is the TimeLimit's, as Gymnasium reports it."""
+def test_single_env_episode_ends_at_its_own_length(kwargs, steps, limit):
+    """The environment ends the episode (with its metrics) at its own length,
+    ``episode_seconds``, inside make's TimeLimit; ``spec.max_episode_steps`` is the
+    TimeLimit's, as Gymnasium reports it."""
     env = gym.make(ID, **kwargs)
     assert env.spec.max_episode_steps == limit
     n, trunc, info = _run(env)
@@ -61,20 +61,74 @@ def test_the_registry_advertises_the_limit_make_applies():
             assert env.unwrapped.max_episode_steps == 600
 
 
-def test_own_time_limit_wrapper_ends_with_metrics():
-    """A TimeLimit the user wraps around the made env is followed too."""
-    env = TimeLimit(gym.make(ID), 25)
+def test_the_environment_reads_no_call_frames():
+    """The episode length comes from the environment's own configuration, not from the
+    wrappers on the call path (no frame inspection anywhere in the environments)."""
+    from pathlib import Path
+
+    import airship_gym.envs as envs
+
+    for f in Path(envs.__file__).parent.glob("*.py"):
+        src = f.read_text()
+        assert "_getframe" not in src and "f_back" not in src and "inspect.stack" not in src, f
+
+
+@pytest.mark.parametrize("make, cut, fix", [
+    (lambda: gym.make(ID, max_episode_steps=40), 40, "episode_seconds=4 "),
+    (lambda: TimeLimit(gym.make(ID), 25), 25, "episode_seconds=2.5 "),
+])
+def test_a_shorter_time_limit_cuts_the_episode_and_warns_once(make, cut, fix):
+    """A TimeLimit shorter than the episode (the environment cannot see it) truncates without
+    the episode metrics; once two episodes in a row are cut at the same step, the reset warns,
+    naming the episode_seconds to set, and only once."""
+    env = make()
     n, trunc, info = _run(env)
-    assert (n, trunc, info["episode_steps"]) == (25, True, 25)
+    assert (n, trunc) == (cut, True) and "episode_steps" not in info
+    assert env.unwrapped.max_episode_steps == 600
+    n, _, _ = _run(env)                          # the first cut alone: a reset like any other
+    assert n == cut
+    with pytest.warns(UserWarning, match=f"reset after {cut} of its 600 steps without "
+                                         f"ending; .*{fix}"):
+        env.reset(seed=0)
+    for _ in range(cut):
+        env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env.reset(seed=0)
+    short = gym.make(ID, max_episode_steps=cut, episode_seconds=cut / 10)
+    for _ in range(3):                           # the same length set on the environment
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            n, trunc, info = _run(short)
+        assert (n, trunc, info["episode_steps"]) == (cut, True, cut)
 
 
-@pytest.mark.parametrize("make", [gym.make, lambda i, **k: gym.make_vec(i, num_envs=2, **k)])
-def test_a_longer_episode_seconds_than_the_limit_warns_naming_both(make):
+def test_resets_mid_episode_at_other_steps_do_not_warn():
+    env = gym.make(ID)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for k in (1, 5, 9, 3, 0, 7):
+            env.reset(seed=k)
+            for _ in range(k):
+                env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+
+
+def test_a_longer_episode_seconds_than_the_limit_warns_naming_both():
+    """The vector env knows make_vec's limit and warns at once; the single env meets make's
+    TimeLimit only when it cuts the episode at the registered length, and warns at the next
+    reset, naming the max_episode_steps to pass."""
     with pytest.warns(UserWarning, match="episode_seconds=100.0 asks for 1000 steps.*"
                                          "max_episode_steps=1000"):
-        env = make(ID, episode_seconds=100.0)
-        env.reset(seed=0)         # the single env meets make's TimeLimit at its reset
-    assert env.spec.max_episode_steps == 600
+        venv = gym.make_vec(ID, num_envs=2, episode_seconds=100.0)
+    assert venv.spec.max_episode_steps == 600
+    env = gym.make(ID, episode_seconds=100.0)
+    assert env.spec.max_episode_steps == 600 and env.unwrapped.max_episode_steps == 1000
+    n, trunc, info = _run(env)
+    assert (n, trunc) == (600, True) and "episode_steps" not in info
+    with pytest.warns(UserWarning, match="reset after 600 of its 1000 steps without ending; "
+                                         "gymnasium.make's TimeLimit ends the episode at the "
+                                         "registered 600 steps.*max_episode_steps=1000"):
+        env.reset(seed=0)
 
 
 @pytest.mark.parametrize("kwargs, steps", [({}, 600), ({"max_episode_steps": 1000}, 1000),
