@@ -9,6 +9,7 @@ elastic states (q3, q3_dot) for each dt, and the ratio to the previous dt::
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 import numpy as np
@@ -33,7 +34,10 @@ def run(c, dt, seconds=10.0, control=0.05):
     return np.array(out)
 
 
-def main() -> int:
+def main(argv=None) -> int:
+    argparse.ArgumentParser(description=__doc__.split("\n\n")[0]).parse_args(argv)
+    print("dt_study: case 1 at 5 time steps and the reference, rigid and flexible (a few "
+          "seconds)", file=sys.stderr, flush=True)
     lines = ["| model | dt [s] | max error u, w [m/s] | max error q [rad/s] | max error q3 | "
              "max error q3_dot | ratio to previous dt (elastic) |", "|---|---|---|---|---|---|---|"]
     for model in ("rigid", "flexible"):

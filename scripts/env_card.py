@@ -13,6 +13,7 @@ drift from the code; ``tests/scripts/test_env_card.py`` runs ``--check``.
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import sys
 import textwrap
@@ -69,9 +70,13 @@ def render() -> str:
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--check", action="store_true",
+                    help=f"write nothing; exit 1 if {OUT.relative_to(ROOT)} is not what the "
+                         "code gives")
+    args = ap.parse_args(argv)
     text = render()
-    if "--check" in argv:
+    if args.check:
         if not OUT.exists() or OUT.read_text() != text:
             print(f"{OUT.relative_to(ROOT)} is out of date: run python scripts/env_card.py",
                   file=sys.stderr)

@@ -6,6 +6,9 @@ for an episode that ended early, why and when [s]. Three models: FlexAirshipGust
 FlexAirshipGust-v1 (skyship500.toml's hull and masses, fins in M_rr and the gust strip load).
 Run from the repository root:
 ``OPENBLAS_NUM_THREADS=1 PYTHONPATH=. python scripts/loads_table.py``."""
+import argparse
+import sys
+
 import gymnasium as gym
 
 import airship_gym  # noqa: F401
@@ -28,18 +31,27 @@ def peak(seed, env_id, **kw):
     return p, (why, t_end) if why else ""
 
 
-cases = [("calm", dict(turbulence_w20=0.0, gust=False)),
+CASES = [("calm", dict(turbulence_w20=0.0, gust=False)),
          ("turbulence alone", dict(gust=False)),
          ("gust alone", dict(turbulence_w20=0.0)),
          ("both", {}),
          ("rigid, both", dict(variant="rigid")),
          ("quasi-static calm", dict(variant="quasi_static", turbulence_w20=0.0, gust=False)),
          ("quasi-static both", dict(variant="quasi_static"))]
-models = [("FlexAirshipGust-v0", {}), ("FlexAirshipGust-v0 + gust strip", {"terms": {}}),
+MODELS = [("FlexAirshipGust-v0", {}), ("FlexAirshipGust-v0 + gust strip", {"terms": {}}),
           ("FlexAirshipGust-v1", {})]
-for label, extra in models:
-    env_id = label.split()[0]
-    print(f"peak M_b/M_w, {label}, trim held 60 s, seeds 3 and 4", flush=True)
-    for name, kw in cases:
-        out = [peak(s, env_id, **kw, **extra) for s in (3, 4)]
-        print(f"  {name:22s} " + "  ".join(f"{p:.3f} {e}" for p, e in out), flush=True)
+
+
+def main(argv=None) -> int:
+    argparse.ArgumentParser(description=__doc__.split("\n\n")[0]).parse_args(argv)
+    for label, extra in MODELS:
+        env_id = label.split()[0]
+        print(f"peak M_b/M_w, {label}, trim held 60 s, seeds 3 and 4", flush=True)
+        for name, kw in CASES:
+            out = [peak(s, env_id, **kw, **extra) for s in (3, 4)]
+            print(f"  {name:22s} " + "  ".join(f"{p:.3f} {e}" for p, e in out), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
