@@ -148,3 +148,24 @@ def test_the_readme_counts_the_finite_observation_bounds():
         space = gym.make(env_id).observation_space
         finite = int(np.isfinite(space.high).sum())
         assert f"{space.shape[0]} observations ({finite} with finite bounds:" in text, env_id
+
+
+def test_the_generated_eigen_files_and_the_validation_page_agree():
+    """The ET sweep (``docs/eigen/et_sweep.json``), the eigen report and the validation page
+    come from one model: at the file's ET the sweep's lowest instability is the report's
+    flexible longitudinal oscillatory speed, and the page's ET table carries the sweep's
+    speeds (a figure left from another airship file would disagree)."""
+    import json
+    import re
+
+    sweep = json.loads((ROOT / "docs" / "eigen" / "et_sweep.json").read_text())
+    lowest = {row["et_scale"]: min((i["speed_m_s"] for i in row["instabilities"]), default=None)
+              for row in sweep["sweep"]}
+    report = (ROOT / "docs" / "eigen" / "report.md").read_text()
+    m = re.search(r"\| V\.B \| flexible: longitudinal oscillatory speed \[m/s\] \| 88 \| "
+                  r"([0-9.]+) ", report)
+    assert m and abs(lowest[1.0] - float(m.group(1))) < 0.05
+    page = (ROOT / "docs" / "validation.md").read_text()
+    for scale, speed in lowest.items():
+        cell = "none to 130 m/s" if speed is None else f"{speed:.1f} m/s"
+        assert re.search(rf"^\| {scale:g} \| [^|]+ \| {re.escape(cell)} \|", page, re.M), scale
