@@ -59,7 +59,7 @@ def bem_study() -> list[str]:
     S = am.spheroid_added_mass(g, m)
     blocks = ("M_rr", "M_qq", "M_rq", "M_rs", "M_qs", "M_ss")
     lines = ["| mesh (rings x panels) | panels | Richardson | " + " | ".join(blocks)
-             + " | seconds |", "|" + "---|" * (len(blocks) + 4)]
+             + " | surge entry M_rr,11 | seconds |", "|" + "---|" * (len(blocks) + 5)]
     for mesh in ((24, 16), (48, 32), (80, 48)):
         for rich in (False, True):
             t = time.perf_counter()
@@ -68,7 +68,8 @@ def bem_study() -> list[str]:
             errs = [np.abs(getattr(B, k) - getattr(S, k)).max() / np.abs(getattr(S, k)).max()
                     for k in blocks]
             lines.append(f"| {mesh[0]} x {mesh[1]} | {B.n_panels} | {'yes' if rich else 'no'} | "
-                         + " | ".join(f"{e * 100:.2f} %" for e in errs) + f" | {dt:.1f} |")
+                         + " | ".join(f"{e * 100:.2f} %" for e in errs)
+                         + f" | {abs(B.M_rr[0, 0] / S.M_rr[0, 0] - 1) * 100:.2f} % | {dt:.1f} |")
     return lines
 
 
@@ -108,7 +109,9 @@ def main(argv=None) -> int:
              "",
              *station_study(sky), "",
              "## BEM against the analytic spheroid solution (ellipsoid_test airship)", "",
-             "Largest entry error of each Table 1 block, relative to the block's largest entry.",
+             "Largest entry error of each Table 1 block, relative to the block's largest entry; "
+             "and the surge entry's own relative error (a tenth of the sway entry; it converges "
+             "least regularly, and Richardson extrapolation does not help it).",
              "", *bem_study(), "",
              "## Skyship-500 hull: BEM mesh and the equivalent-spheroid route", "",
              *skyship_bem_study(), ""]
