@@ -42,13 +42,14 @@ def station_study(ship) -> list[str]:
                          i.I_HF[0, 1], i.h[0, 0]])
     ref = row(REFERENCE_ELEMENTS)
     lines = ["| elements | " + " | ".join(names) + " |", "|" + "---|" * (len(names) + 1)]
-    for n in (15, 30, 60, 120, 240, REFERENCE_ELEMENTS, *ROUND_OFF_ELEMENTS):
-        label = (f"{n} (reference)" if n == REFERENCE_ELEMENTS else
-                 f"{n} (round-off)" if n in ROUND_OFF_ELEMENTS else str(n))
-        values = row(n) if n != REFERENCE_ELEMENTS else None
-        cells = ([f"{v:.5g}" for v in ref] if values is None
-                 else [f"{e:.1e}" for e in np.abs(values / ref - 1)])
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    def errors(n, label):
+        err = np.abs(row(n) / ref - 1)
+        return f"| {label} | " + " | ".join(f"{e:.1e}" for e in err) + " |"
+
+    lines += [errors(n, str(n)) for n in (15, 30, 60, 120, 240)]
+    lines.append(f"| {REFERENCE_ELEMENTS} (reference) | " + " | ".join(f"{v:.5g}" for v in ref)
+                 + " |")
+    lines += [errors(n, f"{n} (round-off)") for n in ROUND_OFF_ELEMENTS]
     return lines
 
 

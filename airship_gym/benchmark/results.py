@@ -51,6 +51,7 @@ numbers go to ``<archive>/../search/``. ``--runs ""`` skips the main tables.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import warnings
 from pathlib import Path
@@ -250,26 +251,34 @@ BOOTSTRAP_REPS = 20000      # stratified-bootstrap resamples (rliable recommends
 CI = 0.95
 
 
+@contextlib.contextmanager
+def _global_rng_seeded_0():
+    """numpy's global generator seeded 0 inside, restored after. rliable's bootstraps
+    (``StratifiedBootstrap`` of the intervals, the performance profiles' bands) draw with
+    ``np.random`` (rliable 1.2), not with the ``random_state`` they are given, so that
+    argument alone repeats nothing."""
+    saved = np.random.get_state()
+    np.random.seed(0)
+    try:
+        yield
+    finally:
+        np.random.set_state(saved)
+
+
 def _iqm_intervals(mats: dict[str, np.ndarray]) -> tuple[dict, dict]:
     """rliable's IQM and stratified-bootstrap CI of each (runs, tasks) matrix, each from
-    numpy's global generator seeded 0 (and restored after): a row's interval is the same in
-    every run and depends on its own scores only, not on which other rows are tabulated.
-    rliable's ``StratifiedBootstrap`` draws its resamples with ``np.random.choice`` (rliable
-    1.2), not with the ``random_state`` it is given, so that argument alone repeats nothing."""
+    numpy's global generator seeded 0: a row's interval is the same in every run and depends
+    on its own scores only, not on which other rows are tabulated."""
     from rliable import library as rly
     from rliable import metrics
 
     point, ci = {}, {}
-    saved = np.random.get_state()
-    try:
-        for a, m in mats.items():
-            np.random.seed(0)
+    for a, m in mats.items():
+        with _global_rng_seeded_0():
             p, c = rly.get_interval_estimates(
                 {a: m}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=BOOTSTRAP_REPS,
                 confidence_interval_size=CI)
-            point[a], ci[a] = p[a], c[a]
-    finally:
-        np.random.set_state(saved)
+        point[a], ci[a] = p[a], c[a]
     return point, ci
 
 
@@ -409,12 +418,8 @@ def profile_figure(profiles: dict):
         hi = max(1.5, max(float(m.max()) for m in mats.values()) + 0.1)
         lo = min(0.0, min(float(m.min()) for m in mats.values()) - 0.1)
         tau = np.linspace(lo, hi, 121)
-        saved = np.random.get_state()      # its bands' bootstrap draws from np.random
-        np.random.seed(0)
-        try:
+        with _global_rng_seeded_0():
             prof, prof_ci = rly.create_performance_profile(mats, tau, reps=2000)
-        finally:
-            np.random.set_state(saved)
         plot_utils.plot_performance_profiles(
             prof, tau, performance_profile_cis=prof_ci, ax=ax,
             colors=dict(zip(mats, [f"C{i}" for i in range(len(mats))], strict=True)),
